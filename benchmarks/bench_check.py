@@ -39,7 +39,7 @@ import time
 import numpy as np
 
 import parasurf as ps
-from parasurf import _occ_project as OP
+from parasurf.kernel import evaluate as OP
 from parasurf.brep import build
 
 N = 100
@@ -141,7 +141,7 @@ def run() -> list[dict]:
     sphere = ps.Sphere(2.0)
     b = _case("sphere", sphere, rows)
     _case("bicubic B-spline", _bspline_surface(), rows, ocp_subset=OCP_SUBSET_BSPLINE, repeats=3)
-    from parasurf.analytic.mug import mug
+    from parasurf.analytic.surfaces.mug import mug
     _case("mug (B-spline profile revolved)", mug(), rows, ocp_subset=OCP_SUBSET_BSPLINE, repeats=3)
     from parasurf.check import cross_check
     t0 = time.perf_counter()

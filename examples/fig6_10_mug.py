@@ -8,7 +8,7 @@ foot, up the outside wall, over the rim and back down the inside to the inside b
 centre [0 0.897]; both ends lie on the axis, so the surface closes: "the mug has both an
 inside and an outside", and it bounds the solid clay.
 
-The polygon is parasurf's :data:`parasurf.analytic.mug.MUG_VERTICES`, exactly as printed
+The polygon is parasurf's :data:`parasurf.analytic.surfaces.mug.MUG_VERTICES`, exactly as printed
 (checked for transcription errors in tests/analytic/test_mug.py: the outlying vertex
 [1.598 -0.288] is the flared foot and the doubled [0.302 0.684] the sharp bottom corner,
 both genuine). The text gives no units; the sketch was on graph paper, so two parts:
@@ -23,7 +23,7 @@ Q(0, phi) = [0 0.684 0] and Q(22, phi) = [0 0.897 0] for every phi.
 Errata: none found in the vertices.
 """
 import parasurf as ps
-from parasurf.analytic.mug import MUG_VERTICES, mug
+from parasurf.analytic.surfaces.mug import MUG_VERTICES, mug
 
 INCH = 25.4
 

@@ -1,4 +1,4 @@
-"""Tests of parasurf.check.cross_check and the bulk evaluation in parasurf._occ_project.
+"""Tests of parasurf.check.cross_check and the bulk evaluation in parasurf.kernel.evaluate.
 
 The deliberate faults (a self-intersecting Ex. 6-3 revolution, a square swept along a too-tight
 helix, a sphere moved by 1e-5 of its size, a radius wrong by 1e-5) must fail; the exact
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import parasurf as ps
-from parasurf import _occ_project as OP
+from parasurf.kernel import evaluate as OP
 from parasurf.analytic import transforms as T
 from parasurf.brep import build
 from parasurf.check import CheckReport, cross_check
@@ -305,7 +305,7 @@ def test_bulk_projection_finds_kernel_foot_points():
 # -- more passes: B-spline revolutions, moved surfaces, thickened faces -------------------------
 def test_mug_bspline_revolution_passes_at_1e9_area_and_volume():
     # GProp's own area/volume of this face are 4e-8 / 3e-8 off; the check integrates the face
-    from parasurf.analytic.mug import mug
+    from parasurf.analytic.surfaces.mug import mug
     m = mug()
     r = cross_check(m, samples=(48, 16))
     _ok(r)

@@ -1,6 +1,6 @@
 """The ``parasurf`` command line: user errors, exit codes, --json, check/gallery commands.
 
-Most tests call :func:`parasurf.cli.main` in-process with stand-in kernel stages (as in
+Most tests call :func:`parasurf.app.cli.main` in-process with stand-in kernel stages (as in
 tests/test_pipeline.py) to pin the command line's behaviour; a few run the installed
 console script in a subprocess to prove there is no traceback at the real entry point.
 """
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from parasurf import cli, pipeline
-from parasurf.report import PART_FIELDS
+from parasurf.app import cli, pipeline
+from parasurf.app.report import PART_FIELDS
 
 REPO = Path(__file__).resolve().parents[1]
 CONSOLE = Path(sys.executable).with_name("parasurf")

@@ -25,7 +25,7 @@ from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape, TopoDS_Shell, TopoDS_Solid
 
 import parasurf
-from parasurf import export as E
+from parasurf.io import export as E
 from parasurf.errors import CheckFailed, KernelError
 
 PI = math.pi
@@ -396,7 +396,7 @@ def test_unwritable_folder_simulated(tmp_path, cube, monkeypatch):
     # is injected where the temporary file is created.
     def refuse(*a, **k):
         raise PermissionError(13, "Permission denied", str(tmp_path))
-    from parasurf import _atomic
+    from parasurf.io import atomic as _atomic
     monkeypatch.setattr(_atomic.tempfile, "mkstemp", refuse)
     for call in (lambda: E.export_step(cube, tmp_path / "c.stp"), lambda: E.export_stl(cube, tmp_path / "c.stl"),
                  lambda: E.export_gltf(cube, tmp_path / "c.glb")):
@@ -607,7 +607,7 @@ def test_brep_paraboloid_round_trips(tmp_path):
     # The file holds the dish's exact rational B-spline form (arris refuses the revolved
     # parabola); build123d's own .area (OCCT's whole-face Gauss integration) misses such a
     # face by 7e-4, so the plain re-read is measured with _step.props (faces cut at knots).
-    from parasurf import _step
+    from parasurf.io import step as _step
     back = bd.import_step(tmp_path / "p.stp")
     assert _step.props(back.wrapped).area == pytest.approx(report.items[0].area, rel=1e-9)
     R, h = 3.0, 4.5  # rim radius 2 a theta_max, depth a theta_max^2
@@ -674,7 +674,7 @@ def test_revolved_conics_are_written_as_exact_rational_bsplines(tmp_path):
     # re-import check holds it to the exact shape's properties, and the sampled distance
     # of the converted faces to the ellipse's surface of revolution is at rounding level.
     brep = pytest.importorskip("parasurf.brep")
-    from parasurf import _step
+    from parasurf.io import step as _step
 
     a, b = 3.0, 1.5
     built = brep.build(parasurf.Ellipsoid(a, b), solid=True)

@@ -23,7 +23,7 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
 from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
 from OCP.gp import gp_Vec
 
-from parasurf import export as E
+from parasurf.io import export as E
 
 arris = pytest.importorskip("arris")
 

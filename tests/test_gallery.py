@@ -1,6 +1,6 @@
 """The gallery end to end: every bundled example through the real kernel, once per session.
 
-The run goes through :func:`parasurf.pipeline.run` (not a subprocess) into a temporary
+The run goes through :func:`parasurf.app.pipeline.run` (not a subprocess) into a temporary
 folder; the tests then check its outcome independently of the code that produced it:
 
 * every part passed, or is flagged with its reason;
@@ -24,10 +24,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from parasurf import _pictures
-from parasurf.cli import example_scripts
-from parasurf.pipeline import run
-from parasurf.report import PART_FIELDS
+from parasurf.app import pictures as _pictures
+from parasurf.app.cli import example_scripts
+from parasurf.app.pipeline import run
+from parasurf.app.report import PART_FIELDS
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples"
@@ -71,7 +71,7 @@ def test_passed_parts_have_their_step_file(gallery):
 def _occ_read(path: Path):
     """(solid count, volume, area) of a STEP file read by OpenCascade's plain STEP reader.
 
-    Measured with :func:`parasurf._step.props`: OCCT's Gauss integration over the faces cut
+    Measured with :func:`parasurf.io.step.props`: OCCT's Gauss integration over the faces cut
     at their knots, since on whole B-spline faces OCCT's GProp misses by up to 1e-5 (the
     bottle's volume by 2.5e-5), more than the 1e-6 this test holds the file to.
     """
@@ -80,7 +80,7 @@ def _occ_read(path: Path):
     from OCP.TopAbs import TopAbs_SOLID
     from OCP.TopExp import TopExp_Explorer
 
-    from parasurf import _step
+    from parasurf.io import step as _step
 
     reader = STEPControl_Reader()
     assert reader.ReadFile(str(path)) == IFSelect_RetDone, f"OpenCascade cannot read {path}"

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 import parasurf as ps
-from parasurf import _pictures, pipeline
+from parasurf.app import pictures as _pictures, pipeline
 from parasurf.errors import KernelError
-from parasurf.pipeline import UserError
+from parasurf.app.pipeline import UserError
 
 R = 2.0
 

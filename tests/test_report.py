@@ -12,8 +12,8 @@ import re
 import numpy as np
 import pytest
 
-from parasurf import _pictures as P
-from parasurf import report as R
+from parasurf.app import pictures as P
+from parasurf.app import report as R
 
 
 def _png(path, colour="#2e86ab"):

@@ -17,9 +17,9 @@ def __getattr__(name):
         "to_brep": ("brep", "to_brep"),
         "cross_check": ("check", "cross_check"),
         "CheckReport": ("check", "CheckReport"),
-        "export_step": ("export", "export_step"),
-        "export_stl": ("export", "export_stl"),
-        "export_gltf": ("export", "export_gltf"),
+        "export_step": ("io.export", "export_step"),
+        "export_stl": ("io.export", "export_stl"),
+        "export_gltf": ("io.export", "export_gltf"),
     }
     if name in lazy:
         import importlib

@@ -1,7 +1,7 @@
 """The project's exception types."""
 from __future__ import annotations
 
-__all__ = ["ParasurfError", "KernelError", "CheckFailed"]
+__all__ = ["ParasurfError", "KernelError", "CheckFailed", "UserError"]
 
 
 class ParasurfError(Exception):
@@ -19,3 +19,7 @@ class KernelError(ParasurfError):
 
 class CheckFailed(ParasurfError):
     """A result failed its verification (validity, volume, re-import, cross-check)."""
+
+
+class UserError(ParasurfError):
+    """A mistake on the user's side; its message is one line, fit for the command line."""

@@ -1,4 +1,4 @@
-"""Tests of parasurf.analytic.coons: LinearCoons (Sec. 6-9) and BicubicCoons (Sec. 6-10)."""
+"""Tests of parasurf.analytic.surfaces.coons: LinearCoons (Sec. 6-9) and BicubicCoons (Sec. 6-10)."""
 from math import comb
 
 import numpy as np
@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from parasurf.analytic.curves import Ellipse, Line
-from parasurf.analytic.coons import BicubicCoons, LinearCoons
-from parasurf.analytic.ruled import Bilinear
+from parasurf.analytic.surfaces.coons import BicubicCoons, LinearCoons
+from parasurf.analytic.surfaces.ruled import Bilinear
 from parasurf.analytic.splines import BezierCurve
 
 from _fd import assert_derivatives_match_fd

@@ -49,7 +49,7 @@ import pytest
 
 from parasurf.analytic import transforms as T
 from parasurf.analytic.curves import PARABOLIC_BLEND_MATRIX, Ellipse, Line, ParabolicBlend
-from parasurf.analytic.revolution import Revolution, axis_alignment, matrix_form_point, s_matrix
+from parasurf.analytic.surfaces.revolution import Revolution, axis_alignment, matrix_form_point, s_matrix
 
 R2 = np.sqrt(2.0)
 

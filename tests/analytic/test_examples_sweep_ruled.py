@@ -26,10 +26,10 @@ import pytest
 from parasurf.analytic.base import Curve
 from parasurf.analytic.curves import HermiteCubic, Line, Polyline
 from parasurf.analytic.differential import curvature, fundamental_forms, grid_curvature, is_developable
-from parasurf.analytic.quadrics import EllipticCone
-from parasurf.analytic.ruled import Ruled
+from parasurf.analytic.surfaces.quadrics import EllipticCone
+from parasurf.analytic.surfaces.ruled import Ruled
 from parasurf.analytic.splines import BezierCurve
-from parasurf.analytic.sweep import PathSweep, Sweep
+from parasurf.analytic.surfaces.sweep import PathSweep, Sweep
 
 
 # -- Ex. 6-4: a line swept along one helical turn ------------------------------------

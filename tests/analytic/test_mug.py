@@ -20,8 +20,8 @@ import re
 import numpy as np
 import pytest
 
-from parasurf.analytic.mug import MUG_DEGREE, MUG_VERTICES, mug, mug_profile
-from parasurf.analytic.revolution import Revolution
+from parasurf.analytic.surfaces.mug import MUG_DEGREE, MUG_VERTICES, mug, mug_profile
+from parasurf.analytic.surfaces.revolution import Revolution
 
 FOOTNOTE = ("[0 0.684], [0.302 0.684], [0.302 0.684], [1.598 -0.288], [1.088 0.405], [0.374 0.773], "
             "[0.848 0.993], [1.232 1.446], [1.451 1.875], [1.502 2.631], [1.448 3.308], [1.226 4.076], "

@@ -4,10 +4,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from parasurf.analytic import patches as patches_module
+from parasurf.analytic.surfaces import patches as patches_module
 from parasurf.analytic import transforms as T
 from parasurf.analytic.basis import open_uniform_knots
-from parasurf.analytic.patches import BezierSurface, BSplineSurface
+from parasurf.analytic.surfaces.patches import BezierSurface, BSplineSurface
 from parasurf.analytic.splines import BSplineCurve
 
 

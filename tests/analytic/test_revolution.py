@@ -10,7 +10,7 @@ from hypothesis.extra.numpy import arrays
 
 from parasurf.analytic import transforms as T
 from parasurf.analytic.curves import Ellipse, HermiteCubic, Line, ParabolicBlend, Polyline
-from parasurf.analytic.revolution import Revolution, axis_alignment, matrix_form_point, s_matrix
+from parasurf.analytic.surfaces.revolution import Revolution, axis_alignment, matrix_form_point, s_matrix
 
 _FD1 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0.0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])
 

@@ -1,11 +1,11 @@
-"""Tests of parasurf.analytic.ruled: Bilinear (Sec. 6-7) and Ruled (Eq. 6-43)."""
+"""Tests of parasurf.analytic.surfaces.ruled: Bilinear (Sec. 6-7) and Ruled (Eq. 6-43)."""
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from parasurf.analytic.curves import Ellipse, HermiteCubic, Line, Parabola
-from parasurf.analytic.ruled import Bilinear, Ruled
+from parasurf.analytic.surfaces.ruled import Bilinear, Ruled
 from parasurf.analytic.splines import BezierCurve
 
 from _fd import assert_derivatives_match_fd

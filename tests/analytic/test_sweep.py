@@ -1,4 +1,4 @@
-"""Tests of parasurf.analytic.sweep: Sweep (Eq. 6-14 to 6-16), its named constructors, PathSweep frames.
+"""Tests of parasurf.analytic.surfaces.sweep: Sweep (Eq. 6-14 to 6-16), its named constructors, PathSweep frames.
 
 Expected values come from closed forms written here (scipy rotations, the helix's Frenet frame
 and its rotation-minimizing frame alpha' = -tau |C'|), never from the code under test.
@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from parasurf.analytic.base import Curve
 from parasurf.analytic.curves import Ellipse, HermiteCubic, Line, Polyline
-from parasurf.analytic.sweep import PathSweep, Sweep
+from parasurf.analytic.surfaces.sweep import PathSweep, Sweep
 
 from _fd import assert_derivatives_match_fd
 
@@ -423,7 +423,7 @@ def _hd_cases():
 
 @pytest.mark.parametrize("case", range(15))
 def test_hyper_dual_functions_are_exact(case):
-    from parasurf.analytic.sweep import _HyperDual
+    from parasurf.analytic.surfaces.sweep import _HyperDual
 
     f, f1, f2 = _hd_cases()[case]
     s = np.linspace(-1.2, 1.2, 11)
@@ -434,7 +434,7 @@ def test_hyper_dual_functions_are_exact(case):
 
 
 def test_hyper_dual_arctan2_in_every_quadrant():
-    from parasurf.analytic.sweep import _HyperDual
+    from parasurf.analytic.surfaces.sweep import _HyperDual
 
     s = np.linspace(-3.1, 3.1, 25)
     x = _HyperDual(s, np.ones_like(s), np.ones_like(s), np.zeros_like(s))

@@ -643,7 +643,7 @@ def test_fitted_helicoid_stays_within_its_tolerance_on_a_dense_grid(brep_tools):
 
 
 def test_analytic_mug_module_builds_the_same_solid(brep_tools):
-    from parasurf.analytic.mug import MUG_VERTICES, mug
+    from parasurf.analytic.surfaces.mug import MUG_VERTICES, mug
     np.testing.assert_allclose(np.asarray(MUG_VERTICES)[:, :2], _mug_profile(), atol=0)
     b = build(mug())
     assert type(b.shape).__name__ == "Solid" and valid(b) and b.exact
@@ -689,7 +689,7 @@ def test_thickened_spline_patch_has_no_offset_surface_and_records_its_fit(brep_t
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_OffsetSurface
     from OCP.TopoDS import TopoDS
-    from parasurf.brep import _kernel as BK
+    from parasurf.kernel import guard as BK
 
     r, length, t = 10.0, 20.0, 1.5
     b = build(_quarter_cylinder(r, length), thickness=t)

@@ -6,7 +6,7 @@ import pytest
 
 import parasurf as ps
 from parasurf.analytic import transforms as T
-from parasurf.brep import _kernel as K
+from parasurf.kernel import guard as K
 from parasurf.brep import build
 from parasurf.errors import KernelError
 

@@ -343,7 +343,7 @@ def _revolution_area(rev, n) -> float:
 
 # -- closedness --------------------------------------------------------------
 def _revolution_class():
-    from . import revolution as _rev
+    from .surfaces import revolution as _rev
     return getattr(_rev, "Revolution", None)
 
 

@@ -45,16 +45,16 @@ from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID
 from OCP.TopoDS import TopoDS
 
 from ..analytic import _validate as V
-from ..analytic import coons as AC
-from ..analytic import patches as AP
-from ..analytic import quadrics as AQ
-from ..analytic import ruled as AR
-from ..analytic import sweep as AS
+from ..analytic.surfaces import coons as AC
+from ..analytic.surfaces import patches as AP
+from ..analytic.surfaces import quadrics as AQ
+from ..analytic.surfaces import ruled as AR
+from ..analytic.surfaces import sweep as AS
 from ..analytic.base import DEFAULT_TOLERANCES, Surface, TransformedSurface
-from ..analytic.revolution import Revolution
+from ..analytic.surfaces.revolution import Revolution
 from ..analytic.transforms import is_rigid
 from ..errors import KernelError
-from . import _kernel as K
+from ..kernel import guard as K
 from . import fit as F
 from . import revolve as R
 from . import surfaces as S

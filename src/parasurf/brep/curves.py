@@ -37,7 +37,7 @@ from OCP.GeomConvert import GeomConvert
 from ..analytic import curves as C
 from ..analytic.base import Curve, TransformedCurve
 from ..analytic.transforms import apply_points, is_rigid
-from . import _kernel as K
+from ..kernel import guard as K
 
 __all__: list[str] = []
 

@@ -18,7 +18,7 @@ from OCP.Geom import Geom_BSplineSurface
 from scipy.interpolate import BSpline, make_interp_spline
 
 from ..errors import KernelError
-from . import _kernel as K
+from ..kernel import guard as K
 
 __all__: list[str] = []
 

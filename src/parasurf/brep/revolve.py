@@ -50,7 +50,7 @@ from OCP.TopAbs import TopAbs_SOLID
 
 from ..analytic import curves as C
 from ..analytic.base import TransformedCurve
-from . import _kernel as K
+from ..kernel import guard as K
 from . import curves as KC
 
 __all__: list[str] = []

@@ -15,7 +15,7 @@ from OCP.Geom import Geom_BezierSurface, Geom_BSplineCurve, Geom_BSplineSurface,
 from OCP.TopAbs import TopAbs_SOLID
 
 from ..errors import KernelError
-from . import _kernel as K
+from ..kernel import guard as K
 from . import curves as KC
 from . import fit as F
 

@@ -23,7 +23,7 @@ from OCP.TopAbs import TopAbs_SOLID
 from ..analytic import curves as C
 from ..analytic.base import TransformedCurve
 from ..errors import KernelError
-from . import _kernel as K
+from ..kernel import guard as K
 from . import curves as KC
 from . import fit as F
 from .revolve import breakpoints

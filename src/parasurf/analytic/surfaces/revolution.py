@@ -26,8 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _validate as V
-from .base import Curve, Derivatives, Surface
+from .. import _validate as V
+from ..base import Curve, Derivatives, Surface
 
 __all__ = ["Revolution", "s_matrix", "AxisAlignment", "axis_alignment", "matrix_form_point"]
 

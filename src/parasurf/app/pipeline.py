@@ -24,9 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _atomic
-from .errors import ParasurfError
-from .part import Part
+from ..io import atomic as _atomic
+from ..errors import ParasurfError, UserError
+from ..part import Part
 
 __all__ = ["UserError", "FORMATS", "UNITS", "load_parts", "collect", "book_values", "process_part", "run", "Progress"]
 
@@ -42,10 +42,6 @@ _TYPE_GRID = (48, 48)
 _DEVIATION_GRID = (16, 16)
 
 
-
-
-class UserError(ParasurfError):
-    """A mistake on the user's side; its message is one line, fit for the command line."""
 
 
 # ---------------------------------------------------------------------------
@@ -158,7 +154,7 @@ def load_parts(path) -> list[Part]:
 # kernel layers, imported on first use (the analytic side must not need OCP)
 # ---------------------------------------------------------------------------
 def _build(part: Part):
-    from . import brep
+    from .. import brep
 
     options = dict(part.build_options)
     options.setdefault("solid", part.solid)
@@ -168,13 +164,13 @@ def _build(part: Part):
 
 
 def _check(part: Part, built, samples):
-    from . import check
+    from .. import check
 
     return check.cross_check(part.surface, shape=built, samples=samples)
 
 
 def _export(fmt: str, part: Part, built, path: Path, unit: str):
-    from . import export
+    from ..io import export
 
     # (part, shape) entries: the export takes the part's name and colour from it.
     items = [(part, built)]
@@ -186,7 +182,7 @@ def _export(fmt: str, part: Part, built, path: Path, unit: str):
 
 
 def _classify(surface, u, v):
-    from .analytic import differential
+    from ..analytic import differential
 
     return differential.classify(surface, u, v)
 
@@ -284,14 +280,14 @@ def _independent_summary(measured, surface) -> dict:
 
 
 def _project_distances(built, surface, grid):
-    from .check import independent_distances
+    from ..check import independent_distances
 
     return independent_distances(surface, built, grid)
 
 
 def _pictures(part: Part, built, report, independent, folder: Path, unit: str) -> tuple[dict, list[str], dict]:
     """Write the three PNGs of a part; returns ({kind: path}, problems, {kind: where the data came from})."""
-    from . import _pictures as P
+    from . import pictures as P
 
     surface = part.surface
     names = tuple(getattr(surface, "param_names", ("u", "v")))

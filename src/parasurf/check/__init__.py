@@ -110,11 +110,11 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS_Shape
 from OCP.gp import gp_Pnt
 
-from . import _occ_project as OP
-from .analytic import _validate as V
-from .analytic import measure
-from .analytic.base import DEFAULT_TOLERANCES, Surface, Tolerances
-from .errors import KernelError
+from ..kernel import evaluate as OP
+from ..analytic import _validate as V
+from ..analytic import measure
+from ..analytic.base import DEFAULT_TOLERANCES, Surface, Tolerances
+from ..errors import KernelError
 
 __all__ = ["CheckReport", "cross_check", "independent_distances"]
 
@@ -250,7 +250,7 @@ def _json_safe(x):
 def _resolve_shape(surface, shape):
     """(TopoDS_Shape, exact, recorded tolerance or None, face_param, kind, notes)."""
     if shape is None:
-        from .brep import build
+        from ..brep import build
         shape = build(surface)
     if hasattr(shape, "shape") and hasattr(shape, "exact"):          # a BrepBuild
         topo = _topods(shape.shape)
@@ -595,7 +595,7 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     with np.errstate(invalid="ignore", divide="ignore"):
         n_a = n_a / n_len[:, None]
     try:
-        from .analytic.differential import curvature_from_derivatives
+        from ..analytic.differential import curvature_from_derivatives
         with np.errstate(invalid="ignore", divide="ignore"):
             curv = curvature_from_derivatives(D)
         H_a, K_a = np.asarray(curv.H).ravel(), np.asarray(curv.K).ravel()

@@ -25,11 +25,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _validate as V
-from .base import Derivatives, Surface
-from .basis import (bezier_knots, check_degree, check_knots, dense_basis, find_span, local_basis, local_values,
+from .. import _validate as V
+from ..base import Derivatives, Surface
+from ..basis import (bezier_knots, check_degree, check_knots, dense_basis, find_span, local_basis, local_values,
                     open_uniform_knots)
-from .transforms import apply_points
+from ..transforms import apply_points
 
 __all__ = ["BezierSurface", "BSplineSurface"]
 

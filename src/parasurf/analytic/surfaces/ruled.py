@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _validate as V
-from .base import Curve, Derivatives, Surface
+from .. import _validate as V
+from ..base import Curve, Derivatives, Surface
 
 __all__ = ["Bilinear", "Ruled"]
 

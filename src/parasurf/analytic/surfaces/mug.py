@@ -26,9 +26,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _validate as V
+from .. import _validate as V
 from .revolution import Revolution
-from .splines import BSplineCurve
+from ..splines import BSplineCurve
 
 __all__ = ["MUG_VERTICES", "MUG_DEGREE", "mug_profile", "mug"]
 

@@ -34,10 +34,17 @@ class _Parser(argparse.ArgumentParser):
 
 
 def default_examples() -> Path:
-    """The repository's ``examples/`` folder, found next to the (editable-installed) package."""
-    here = Path(__file__).resolve()
-    # src/parasurf/cli.py -> the repository root is two folders above the package.
-    return here.parents[2] / "examples"
+    """The bundled examples: the package ``parasurf.examples`` (the repository's ``examples/``).
+
+    pyproject.toml maps that package onto ``examples/``, so an editable install finds the
+    repository folder and a wheel carries its own copy; ``--examples DIR`` overrides both.
+    """
+    import importlib.util
+
+    spec = importlib.util.find_spec("parasurf.examples")
+    if spec is None or not spec.submodule_search_locations:
+        return Path(__file__).resolve().parent / "examples"  # names a missing folder in the error
+    return Path(list(spec.submodule_search_locations)[0]).resolve()
 
 
 def _formats(text: str) -> tuple[str, ...]:

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _validate as V
-from .base import Derivatives, Surface
-from .curves import Ellipse, Hyperbola, Line, Parabola
+from .. import _validate as V
+from ..base import Derivatives, Surface
+from ..curves import Ellipse, Hyperbola, Line, Parabola
 from .revolution import Revolution
 
 __all__ = ["Sphere", "Ellipsoid", "TriaxialEllipsoid", "Torus", "Paraboloid", "Hyperboloid",

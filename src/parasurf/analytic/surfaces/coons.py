@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _validate as V
-from .base import DEFAULT_TOLERANCES, Curve, Derivatives, Surface
+from .. import _validate as V
+from ..base import DEFAULT_TOLERANCES, Curve, Derivatives, Surface
 
 __all__ = ["LinearCoons", "BicubicCoons"]
 

@@ -49,10 +49,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _step as K
-from .analytic import _validate as V
-from . import _atomic as _atomic_mod
-from .errors import CheckFailed, KernelError
+from . import step as K
+from ..analytic import _validate as V
+from . import atomic as _atomic_mod
+from ..errors import CheckFailed, KernelError
 
 __all__ = ["export_step", "export_stl", "export_gltf", "StepReport", "StepItem", "SolidProps",
            "Reimport", "MeshReport", "UNITS", "SCHEMAS", "DEFAULT_COLOR"]

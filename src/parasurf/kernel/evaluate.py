@@ -40,7 +40,7 @@ from OCP.TopAbs import TopAbs_FACE
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS
 
-from .analytic import basis as _basis
+from ..analytic import basis as _basis
 
 __all__: list[str] = []
 
@@ -662,7 +662,7 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     cached = getattr(fg, "_integrals", None)
     if cached is not None:
         return cached
-    from .analytic.measure import _graded_breaks, _refine, _rule
+    from ..analytic.measure import _graded_breaks, _refine, _rule
     umin, umax, vmin, vmax = (float(x) for x in fg.bounds)
     bu, bv = face_breaks(fg)
 

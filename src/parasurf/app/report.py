@@ -18,7 +18,7 @@ import os
 import platform
 from pathlib import Path
 
-from . import _atomic
+from ..io import atomic as _atomic
 
 __all__ = ["SCHEMA_VERSION", "PART_FIELDS", "build_report", "write_json", "write_html", "render_html"]
 

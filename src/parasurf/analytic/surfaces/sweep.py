@@ -81,8 +81,8 @@ from typing import Callable
 
 import numpy as np
 
-from . import _validate as V
-from .base import Curve, Derivatives, Surface
+from .. import _validate as V
+from ..base import Curve, Derivatives, Surface
 
 __all__ = ["Sweep", "PathSweep"]
 

@@ -57,7 +57,7 @@ from OCP.XCAFApp import XCAFApp_Application
 from OCP.XCAFDoc import (XCAFDoc_Area, XCAFDoc_Centroid, XCAFDoc_ColorTool, XCAFDoc_ColorType,
                          XCAFDoc_DocumentTool, XCAFDoc_Volume)
 
-from .errors import KernelError
+from ..errors import KernelError
 
 __all__: list[str] = []
 
