@@ -4,18 +4,32 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test demo bench clean
+.PHONY: install test test-fast lint demo bench clean
 
 install: $(STAMP)
 
-$(STAMP): pyproject.toml
+# requirements.lock pins every package once (one OCP distribution, see README "Dependencies");
+# --no-deps keeps pip from adding build123d's cadquery-ocp-novtk beside cadquery's cadquery-ocp.
+$(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,bench]'
+	$(PY) -m pip install --quiet --no-deps -r requirements.lock
+	$(PY) -m pip install --quiet --no-deps -e .
+	$(PY) tools/check_env.py
 	touch $(STAMP)
 
+# everything: analytic, kernel, export, CLI, gallery, arris reader, headless browser
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# the fast loop: everything but the gallery, arris and browser tests (marked slow)
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src tests examples benchmarks tools
+	$(VENV)/bin/mypy
+	$(PY) tools/longfuncs.py src 60 --fail
 
 demo: $(STAMP)
 	$(VENV)/bin/parasurf gallery -o out

@@ -7,7 +7,13 @@ from .analytic import transforms  # noqa: F401
 from .errors import *  # noqa: F401,F403
 from .part import BookValue, Part  # noqa: F401
 
-__version__ = "0.1.0"
+try:  # one version, written once: pyproject.toml, read back from the installed metadata
+    from importlib.metadata import PackageNotFoundError as _NotInstalled
+    from importlib.metadata import version as _version
+
+    __version__ = _version("parasurf")
+except _NotInstalled:  # running from a source tree that was never installed
+    __version__ = "0+unknown"
 
 
 def __getattr__(name):
