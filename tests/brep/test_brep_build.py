@@ -689,12 +689,12 @@ def test_thickened_spline_patch_has_no_offset_surface_and_records_its_fit(brep_t
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_OffsetSurface
     from OCP.TopoDS import TopoDS
-    from parasurf.kernel import guard as BK
+    from parasurf.kernel import topo
 
     r, length, t = 10.0, 20.0, 1.5
     b = build(_quarter_cylinder(r, length), thickness=t)
     assert type(b.shape).__name__ == "Solid" and valid(b)
-    surfaces = [BRep_Tool.Surface_s(TopoDS.Face_s(f)) for f in BK.faces(b.shape.wrapped)]
+    surfaces = [BRep_Tool.Surface_s(TopoDS.Face_s(f)) for f in topo.faces(b.shape.wrapped)]
     assert len(surfaces) == 6 and not any(isinstance(g, Geom_OffsetSurface) for g in surfaces)
     assert not b.exact and 0 < b.tolerance <= 1e-9 * 40  # OFFSET_FIT times the size (diagonal < 40)
     assert any("offset face(s) fitted" in n for n in b.notes)

@@ -6,7 +6,7 @@ import pytest
 
 import parasurf as ps
 from parasurf.analytic import transforms as T
-from parasurf.kernel import guard as K
+from parasurf.kernel import guard
 from parasurf.brep import build
 from parasurf.errors import KernelError
 
@@ -124,27 +124,27 @@ def test_kernel_exceptions_become_kernel_error():
     from OCP.Geom import Geom_Ellipse
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
     with pytest.raises(KernelError, match="Geom_Ellipse: Standard_ConstructionError"):
-        with K.kernel("Geom_Ellipse"):
+        with guard.kernel("Geom_Ellipse"):
             Geom_Ellipse(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 1.0, 2.0)  # major < minor
 
 
 def test_is_done_false_becomes_kernel_error():
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeWire
     with pytest.raises(KernelError, match="IsDone"):
-        K.done(BRepBuilderAPI_MakeWire(), "BRepBuilderAPI_MakeWire")
+        guard.done(BRepBuilderAPI_MakeWire(), "BRepBuilderAPI_MakeWire")
 
 
 def test_unverified_results_are_refused():
     from OCP.TopoDS import TopoDS_Shape
     with pytest.raises(KernelError, match="null shape"):
-        K.checked(TopoDS_Shape(), "test", notes=[])
+        guard.checked(TopoDS_Shape(), "test", notes=[])
 
 
 def test_inside_out_solid_is_reversed():
     b = build(ps.Sphere(1.0))
     notes: list = []
-    fixed = K.checked(b.shape.wrapped.Reversed(), "test", notes=notes)
-    assert K.volume(fixed) == pytest.approx(4 / 3 * PI, rel=1e-10)
+    fixed = guard.checked(b.shape.wrapped.Reversed(), "test", notes=notes)
+    assert guard.volume(fixed) == pytest.approx(4 / 3 * PI, rel=1e-10)
     assert any("inside out" in n for n in notes)
 
 

@@ -22,28 +22,47 @@ TransformedCurve          rigid: the base curve moved (U unchanged);       see l
                           poles mapped (U = t for splines, lines and
                           parabolas; not tracked for the other conics)
 ========================  ===============================================  =====================
+
+The conversions are registries on the analytic curve class (``functools.singledispatch``):
+:func:`polynomial_spline` for the curves with a polynomial B-spline form in their own
+parameter, ``_pieces`` for the kernel curves.
 """
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, Optional
 
 import numpy as np
 from OCP.GC import GC_MakeSegment
-from OCP.Geom import (Geom_BezierCurve, Geom_BSplineCurve, Geom_Circle, Geom_Ellipse, Geom_Hyperbola,
-                      Geom_Parabola)
+from OCP.Geom import (
+    Geom_BezierCurve,
+    Geom_BSplineCurve,
+    Geom_Circle,
+    Geom_Ellipse,
+    Geom_Hyperbola,
+    Geom_Parabola,
+    Geom_TrimmedCurve,
+)
 from OCP.GeomConvert import GeomConvert
 
-from ..analytic import curves as C
+from ..analytic import curves, splines
 from ..analytic.base import Curve, TransformedCurve
 from ..analytic.transforms import apply_points, is_rigid
-from ..kernel import guard as K
+from ..errors import KernelError
+from ..kernel import convert, guard
+from . import make
 
 __all__: list[str] = []
 
 _X = np.array([1.0, 0.0, 0.0])
 _Y = np.array([0.0, 1.0, 0.0])
 _Z = np.array([0.0, 0.0, 1.0])
+
+
+def _own(t):
+    """The kernel parameter of a curve whose kernel parameter is its own."""
+    return np.asarray(t, dtype=np.float64)
 
 
 @dataclass
@@ -59,11 +78,11 @@ class Piece:
     t1: float
     u0: float
     u1: float
-    to_kernel: Optional[Callable[[np.ndarray], np.ndarray]]
+    to_kernel: Callable[[np.ndarray], np.ndarray] | None
     kind: str
 
     def edge(self):
-        return K.edge(self.geom, self.u0, self.u1)
+        return make.edge(self.geom, self.u0, self.u1)
 
 
 @dataclass(frozen=True)
@@ -72,7 +91,7 @@ class Spline:
     full knot vector, degree."""
 
     poles: np.ndarray
-    weights: Optional[np.ndarray]
+    weights: np.ndarray | None
     knots: np.ndarray
     degree: int
 
@@ -81,20 +100,28 @@ class Spline:
         n = len(self.poles)
         return float(self.knots[self.degree]), float(self.knots[n])
 
-    def geom(self):
-        knots, mults = K.knots_and_mults(self.knots)
-        with K.kernel("Geom_BSplineCurve"):
-            if self.weights is None:
-                return Geom_BSplineCurve(K.array1_pnt(self.poles), K.array1_real(knots), K.array1_int(mults),
-                                         self.degree)
-            return Geom_BSplineCurve(K.array1_pnt(self.poles), K.array1_real(self.weights), K.array1_real(knots),
-                                     K.array1_int(mults), self.degree)
+    @property
+    def is_bezier(self) -> bool:
+        """One polynomial span: no weights, no interior knots."""
+        t0, t1 = self.domain
+        d = self.degree
+        return (self.weights is None and bool(np.all(self.knots[: d + 1] == t0))
+                and bool(np.all(self.knots[-d - 1:] == t1)) and len(self.knots) == 2 * (d + 1))
 
-    def transformed(self, m) -> "Spline":
+    def geom(self):
+        knots, mults = convert.knots_and_mults(self.knots)
+        with guard.kernel("Geom_BSplineCurve"):
+            if self.weights is None:
+                return Geom_BSplineCurve(convert.array1_pnt(self.poles), convert.array1_real(knots),
+                                         convert.array1_int(mults), self.degree)
+            return Geom_BSplineCurve(convert.array1_pnt(self.poles), convert.array1_real(self.weights),
+                                     convert.array1_real(knots), convert.array1_int(mults), self.degree)
+
+    def transformed(self, m) -> Spline:
         # An affine map acts on the (Euclidean) control points and keeps weights and knots: exact.
         return Spline(apply_points(self.poles, m), self.weights, self.knots, self.degree)
 
-    def reparametrized(self, lo: float, hi: float) -> "Spline":
+    def reparametrized(self, lo: float, hi: float) -> Spline:
         """The same curve with its domain mapped affinely onto [lo, hi]."""
         a, b = self.domain
         k = lo + (self.knots - a) * (hi - lo) / (b - a)
@@ -107,7 +134,7 @@ def _bezier_spline(points, lo=0.0, hi=1.0) -> Spline:
     return Spline(pts, None, np.r_[[lo] * (d + 1), [hi] * (d + 1)], d)
 
 
-def _parabola_points(c: "C.Parabola") -> np.ndarray:
+def _parabola_points(c: curves.Parabola) -> np.ndarray:
     """Quadratic Bézier poles of [a t^2, 2 a t, 0] on [t_min, t_max] (Eq. 4-9), exact."""
     t0, t1 = c.t_min, c.t_max
     p0 = np.array([c.a * t0 * t0, 2 * c.a * t0, 0.0])
@@ -115,189 +142,234 @@ def _parabola_points(c: "C.Parabola") -> np.ndarray:
     return np.stack([p0, p0 + 0.5 * (t1 - t0) * d0, np.array([c.a * t1 * t1, 2 * c.a * t1, 0.0])])
 
 
-def polynomial_spline(curve: Curve) -> Optional[Spline]:
+def _polyline_vertices(c: curves.Polyline) -> np.ndarray:
+    return np.concatenate([c.points, c.points[:1]]) if c.closed else np.asarray(c.points)
+
+
+@functools.singledispatch
+def polynomial_spline(curve: Curve) -> Spline | None:
     """The exact B-spline form of ``curve`` in its own parameter, or None when there is none.
 
     Lines, polylines, parabolas, Hermite / parabolically blended / Bézier segments and
     (rational) B-splines have one; ellipses and hyperbolas are rational only in another
     parameter, so they return None.
     """
-    if isinstance(curve, C.Line):
-        return _bezier_spline([curve.p1, curve.p2])
-    if isinstance(curve, C.Polyline):
-        verts = np.concatenate([curve.points, curve.points[:1]]) if curve.closed else np.asarray(curve.points)
-        n = len(verts) - 1
-        return Spline(verts, None, np.r_[0.0, np.arange(n + 1, dtype=np.float64), float(n)], 1)
-    if isinstance(curve, C.Parabola):
-        return _bezier_spline(_parabola_points(curve), curve.t_min, curve.t_max)
-    if hasattr(curve, "bezier_points") and callable(curve.bezier_points):
-        return _bezier_spline(curve.bezier_points())
-    cls = type(curve).__name__
-    if cls == "BezierCurve":
-        return _bezier_spline(curve.points)
-    if cls == "BSplineCurve":
-        w = None if getattr(curve, "weights", None) is None else np.asarray(curve.weights, dtype=np.float64)
-        return Spline(np.asarray(curve.points, dtype=np.float64), w, np.asarray(curve.knots, dtype=np.float64),
-                      int(curve.degree))
-    if isinstance(curve, TransformedCurve):
-        base = polynomial_spline(curve.base)
-        return None if base is None else base.transformed(curve.matrix)
     return None
 
 
-def rational_spline(curve: Curve) -> Optional[tuple[Spline, tuple]]:
+@polynomial_spline.register
+def _(curve: curves.Line) -> Spline:
+    return _bezier_spline([curve.p1, curve.p2])
+
+
+@polynomial_spline.register
+def _(curve: curves.Polyline) -> Spline:
+    verts = _polyline_vertices(curve)
+    n = len(verts) - 1
+    return Spline(verts, None, np.r_[0.0, np.arange(n + 1, dtype=np.float64), float(n)], 1)
+
+
+@polynomial_spline.register
+def _(curve: curves.Parabola) -> Spline:
+    return _bezier_spline(_parabola_points(curve), curve.t_min, curve.t_max)
+
+
+@polynomial_spline.register(curves.HermiteCubic)
+@polynomial_spline.register(curves.ParabolicBlend)
+def _(curve) -> Spline:
+    return _bezier_spline(curve.bezier_points())
+
+
+@polynomial_spline.register
+def _(curve: splines.BezierCurve) -> Spline:
+    return _bezier_spline(curve.points)
+
+
+@polynomial_spline.register
+def _(curve: splines.BSplineCurve) -> Spline:
+    w = None if curve.weights is None else np.asarray(curve.weights, dtype=np.float64)
+    return Spline(np.asarray(curve.points, dtype=np.float64), w, np.asarray(curve.knots, dtype=np.float64),
+                  int(curve.degree))
+
+
+@polynomial_spline.register
+def _(curve: TransformedCurve) -> Spline | None:
+    base = polynomial_spline(curve.base)
+    return None if base is None else base.transformed(curve.matrix)
+
+
+def _ellipse_spline(curve: curves.Ellipse) -> Spline:
+    """An ellipse arc over t_range as rational quadratic arcs of equal angular span, each the
+    affine image of the exact rational circle arc with middle pole at 1 / cos(delta / 2) and
+    weight cos(delta / 2)."""
+    t0, t1 = curve.t_range
+    n = max(1, int(np.ceil((t1 - t0) / (np.pi / 2) - 1e-12)))
+    delta = (t1 - t0) / n
+    th = t0 + delta * np.arange(n + 1)
+    mid = th[:-1] + 0.5 * delta
+    cen = np.asarray(curve.center, dtype=np.float64)
+    ab = np.array([curve.a, curve.b, 0.0])
+    ends = cen + ab * np.stack([np.cos(th), np.sin(th), np.zeros_like(th)], axis=1)
+    mids = cen + ab * np.stack([np.cos(mid), np.sin(mid), np.zeros_like(mid)], axis=1) / np.cos(delta / 2)
+    poles = np.empty((2 * n + 1, 3))
+    poles[0::2], poles[1::2] = ends, mids
+    w = np.ones(2 * n + 1)
+    w[1::2] = np.cos(delta / 2)
+    knots = np.r_[0.0, np.repeat(np.arange(n + 1, dtype=np.float64), 2), float(n)]
+    return Spline(poles, w, knots, 2)
+
+
+def rational_spline(curve: Curve) -> tuple[Spline, tuple] | None:
     """An exact (rational) B-spline form and a tag naming its parametrisation.
 
     Two curves with equal tags have the same map from their kernel parameter to their own
     parameter, so blending their poles row by row (with equal weights) joins points of equal
     analytic parameter. Polynomial forms are tagged ``("own",)`` (kernel parameter = own
     parameter); an ellipse arc over t_range becomes rational quadratic arcs of equal angular
-    span (each the affine image of the exact rational circle arc with middle pole at
-    1 / cos(delta / 2) and weight cos(delta / 2)), tagged ``("ellipse", t0, t1)``.
+    span, tagged ``("ellipse", t0, t1)``.
     """
     spl = polynomial_spline(curve)
     if spl is not None:
         return spl, ("own",)
-    if isinstance(curve, C.Ellipse):
-        t0, t1 = curve.t_range
-        n = max(1, int(np.ceil((t1 - t0) / (np.pi / 2) - 1e-12)))
-        delta = (t1 - t0) / n
-        th = t0 + delta * np.arange(n + 1)
-        mid = th[:-1] + 0.5 * delta
-        cen = np.asarray(curve.center, dtype=np.float64)
-        ab = np.array([curve.a, curve.b, 0.0])
-        ends = cen + ab * np.stack([np.cos(th), np.sin(th), np.zeros_like(th)], axis=1)
-        mids = cen + ab * np.stack([np.cos(mid), np.sin(mid), np.zeros_like(mid)], axis=1) / np.cos(delta / 2)
-        poles = np.empty((2 * n + 1, 3))
-        poles[0::2], poles[1::2] = ends, mids
-        w = np.ones(2 * n + 1)
-        w[1::2] = np.cos(delta / 2)
-        knots = np.r_[0.0, np.repeat(np.arange(n + 1, dtype=np.float64), 2), float(n)]
-        return Spline(poles, w, knots, 2), ("ellipse", t0, t1)
+    if isinstance(curve, curves.Ellipse):
+        return _ellipse_spline(curve), ("ellipse", *curve.t_range)
     if isinstance(curve, TransformedCurve):
         base = rational_spline(curve.base)
         return None if base is None else (base[0].transformed(curve.matrix), base[1])
     return None
 
 
-def is_supported(curve) -> bool:
-    try:
-        return bool(pieces_unchecked(curve, dry=True))
-    except TypeError:
-        return False
-
-
-def _ellipse(c: "C.Ellipse") -> Piece:
+def _ellipse(c: curves.Ellipse) -> Piece:
     t0, t1 = c.t_range
     cen = np.asarray(c.center, dtype=np.float64)
-    with K.kernel("Geom_Ellipse"):
+    with guard.kernel("Geom_Ellipse"):
         if abs(c.a - c.b) <= 1e-15 * max(c.a, c.b):
-            g = Geom_Circle(K.ax2(cen, _Z, _X), c.a)
+            g = Geom_Circle(convert.ax2(cen, _Z, _X), c.a)
             shift = 0.0
         elif c.a > c.b:
-            g = Geom_Ellipse(K.ax2(cen, _Z, _X), c.a, c.b)
+            g = Geom_Ellipse(convert.ax2(cen, _Z, _X), c.a, c.b)
             shift = 0.0
         else:
             # Geom_Ellipse needs major >= minor: put the major axis along y and shift the
             # parameter by -pi/2, since cen + b cos(t - pi/2) y + a sin(t - pi/2) (-x) = cen + a cos t x + b sin t y.
-            g = Geom_Ellipse(K.ax2(cen, _Z, _Y), c.b, c.a)
+            g = Geom_Ellipse(convert.ax2(cen, _Z, _Y), c.b, c.a)
             shift = -np.pi / 2
     return Piece(g, t0, t1, t0 + shift, t1 + shift, lambda t, s=shift: np.asarray(t) + s,
                  "circle" if isinstance(g, Geom_Circle) else "ellipse")
 
 
-def _line_piece(p1, p2, t0, t1) -> Piece:
+def line_piece(p1, p2, t0, t1) -> Piece:
+    """The segment p1 -> p2 (each (3,)) as the analytic range [t0, t1] (kernel U = arc length)."""
     p1 = np.asarray(p1, dtype=np.float64)
     p2 = np.asarray(p2, dtype=np.float64)
     length = float(np.linalg.norm(p2 - p1))
-    with K.kernel("GC_MakeSegment"):
-        mk = GC_MakeSegment(K.pnt(p1), K.pnt(p2))
+    with guard.kernel("GC_MakeSegment"):
+        mk = GC_MakeSegment(convert.pnt(p1), convert.pnt(p2))
         if not mk.IsDone():
-            raise K.KernelError("GC_MakeSegment", f"IsDone() returned false for {p1.tolist()} -> {p2.tolist()}")
+            raise KernelError("GC_MakeSegment", f"IsDone() returned false for {p1.tolist()} -> {p2.tolist()}")
         g = mk.Value()
     return Piece(g, t0, t1, 0.0, length, lambda t, a=t0, L=length, d=t1 - t0: (np.asarray(t) - a) * (L / d), "line")
 
 
-def pieces_unchecked(curve: Curve, dry: bool = False) -> list[Piece]:
-    if isinstance(curve, C.Line):
-        return [True] if dry else [_line_piece(curve.p1, curve.p2, 0.0, 1.0)]
-    if isinstance(curve, C.Polyline):
-        verts = np.concatenate([curve.points, curve.points[:1]]) if curve.closed else np.asarray(curve.points)
-        if dry:
-            return [True]
-        return [_line_piece(verts[i], verts[i + 1], float(i), float(i + 1)) for i in range(len(verts) - 1)]
-    if isinstance(curve, C.Ellipse):
-        return [True] if dry else [_ellipse(curve)]
-    if isinstance(curve, C.Parabola):
-        if dry:
-            return [True]
-        with K.kernel("Geom_Parabola"):
-            # Geom_Parabola: O + U^2/(4 f) X + U Y; with f = a and U = 2 a t this is [a t^2, 2 a t, 0].
-            g = Geom_Parabola(K.ax2(np.zeros(3), _Z, _X), curve.a)
-        a = curve.a
-        return [Piece(g, curve.t_min, curve.t_max, 2 * a * curve.t_min, 2 * a * curve.t_max,
-                      lambda t, a=a: 2 * a * np.asarray(t), "parabola")]
-    if isinstance(curve, C.Hyperbola):
-        if dry:
-            return [True]
-        with K.kernel("Geom_Hyperbola"):
-            # Geom_Hyperbola: O + A cosh U X + B sinh U Y; sec t = cosh U, tan t = sinh U for U = asinh(tan t).
-            g = Geom_Hyperbola(K.ax2(np.zeros(3), _Z, _X), curve.a, curve.b)
-        f = lambda t: np.arcsinh(np.tan(np.asarray(t)))  # noqa: E731
-        return [Piece(g, curve.t_min, curve.t_max, float(f(curve.t_min)), float(f(curve.t_max)), f, "hyperbola")]
-    spl = None
-    if not isinstance(curve, TransformedCurve):
-        spl = polynomial_spline(curve)
-    if spl is not None:
-        if dry:
-            return [True]
-        t0, t1 = spl.domain
-        if spl.weights is None and np.all(spl.knots[: spl.degree + 1] == t0) and np.all(
-                spl.knots[-spl.degree - 1:] == t1) and len(spl.knots) == 2 * (spl.degree + 1):
-            if (t0, t1) == (0.0, 1.0):
-                with K.kernel("Geom_BezierCurve"):
-                    g = Geom_BezierCurve(K.array1_pnt(spl.poles))
-            else:
-                g = spl.geom()
-            return [Piece(g, t0, t1, t0, t1, lambda t: np.asarray(t, dtype=np.float64), "bezier")]
-        return [Piece(spl.geom(), t0, t1, t0, t1, lambda t: np.asarray(t, dtype=np.float64), "bspline")]
-    if isinstance(curve, TransformedCurve):
-        base = pieces_unchecked(curve.base, dry=dry)
-        if dry:
-            return base
-        m = curve.matrix
-        if is_rigid(m):
-            trsf = K.rigid_trsf(m)
-            out = []
-            for p in base:
-                with K.kernel("Geom_Curve.Transformed"):
-                    g = p.geom.Transformed(trsf)
-                out.append(Piece(g, p.t0, p.t1, p.u0, p.u1, p.to_kernel, p.kind))
-            return out
-        bspl = polynomial_spline(curve)
-        if bspl is not None:
-            t0, t1 = bspl.domain
-            return [Piece(bspl.geom(), t0, t1, t0, t1, lambda t: np.asarray(t, dtype=np.float64), "bspline")]
+def _spline_piece(spl: Spline) -> Piece:
+    """A polynomial spline as one kernel curve: a Bézier curve when it is one span over [0, 1]."""
+    t0, t1 = spl.domain
+    if not spl.is_bezier:
+        return Piece(spl.geom(), t0, t1, t0, t1, _own, "bspline")
+    if (t0, t1) == (0.0, 1.0):
+        with guard.kernel("Geom_BezierCurve"):
+            g = Geom_BezierCurve(convert.array1_pnt(spl.poles))
+    else:
+        g = spl.geom()
+    return Piece(g, t0, t1, t0, t1, _own, "bezier")
+
+
+@functools.singledispatch
+def _pieces(curve: Curve) -> list[Piece]:
+    spl = polynomial_spline(curve)
+    if spl is None:
+        raise TypeError(f"no exact kernel curve for {type(curve).__name__}")
+    return [_spline_piece(spl)]
+
+
+@_pieces.register
+def _(curve: curves.Line) -> list[Piece]:
+    return [line_piece(curve.p1, curve.p2, 0.0, 1.0)]
+
+
+@_pieces.register
+def _(curve: curves.Polyline) -> list[Piece]:
+    verts = _polyline_vertices(curve)
+    return [line_piece(verts[i], verts[i + 1], float(i), float(i + 1)) for i in range(len(verts) - 1)]
+
+
+@_pieces.register
+def _(curve: curves.Ellipse) -> list[Piece]:
+    return [_ellipse(curve)]
+
+
+@_pieces.register
+def _(curve: curves.Parabola) -> list[Piece]:
+    with guard.kernel("Geom_Parabola"):
+        # Geom_Parabola: O + U^2/(4 f) X + U Y; with f = a and U = 2 a t this is [a t^2, 2 a t, 0].
+        g = Geom_Parabola(convert.ax2(np.zeros(3), _Z, _X), curve.a)
+    a = curve.a
+    return [Piece(g, curve.t_min, curve.t_max, 2 * a * curve.t_min, 2 * a * curve.t_max,
+                  lambda t, a=a: 2 * a * np.asarray(t), "parabola")]
+
+
+@_pieces.register
+def _(curve: curves.Hyperbola) -> list[Piece]:
+    with guard.kernel("Geom_Hyperbola"):
+        # Geom_Hyperbola: O + A cosh U X + B sinh U Y; sec t = cosh U, tan t = sinh U for U = asinh(tan t).
+        g = Geom_Hyperbola(convert.ax2(np.zeros(3), _Z, _X), curve.a, curve.b)
+
+    def f(t):
+        return np.arcsinh(np.tan(np.asarray(t)))
+    return [Piece(g, curve.t_min, curve.t_max, float(f(curve.t_min)), float(f(curve.t_max)), f, "hyperbola")]
+
+
+def _affine_image(p: Piece, m) -> Piece:
+    """The piece's curve as a B-spline with its poles mapped by the affine matrix ``m`` (exact)."""
+    with guard.kernel("GeomConvert.CurveToBSplineCurve"):
+        b = GeomConvert.CurveToBSplineCurve_s(Geom_TrimmedCurve(p.geom, p.u0, p.u1))
+    poles = apply_points(np.array([convert.xyz(b.Pole(i)) for i in range(1, b.NbPoles() + 1)]), m)
+    with guard.kernel("Geom_BSplineCurve.SetPole"):
+        for i, q in enumerate(poles, start=1):
+            b.SetPole(i, convert.pnt(q))
+    return Piece(b, p.t0, p.t1, b.FirstParameter(), b.LastParameter(), None, "bspline")
+
+
+@_pieces.register
+def _(curve: TransformedCurve) -> list[Piece]:
+    base = _pieces(curve.base)
+    m = curve.matrix
+    if is_rigid(m):
+        trsf = convert.rigid_trsf(m)
         out = []
         for p in base:
-            with K.kernel("GeomConvert.CurveToBSplineCurve"):
-                from OCP.Geom import Geom_TrimmedCurve
-                trimmed = Geom_TrimmedCurve(p.geom, p.u0, p.u1)
-                b = GeomConvert.CurveToBSplineCurve_s(trimmed)
-            poles = np.array([[b.Pole(i).X(), b.Pole(i).Y(), b.Pole(i).Z()] for i in range(1, b.NbPoles() + 1)])
-            poles = apply_points(poles, m)
-            with K.kernel("Geom_BSplineCurve.SetPole"):
-                for i, q in enumerate(poles, start=1):
-                    b.SetPole(i, K.pnt(q))
-            out.append(Piece(b, p.t0, p.t1, b.FirstParameter(), b.LastParameter(), None, "bspline"))
+            with guard.kernel("Geom_Curve.Transformed"):
+                g = p.geom.Transformed(trsf)
+            out.append(Piece(g, p.t0, p.t1, p.u0, p.u1, p.to_kernel, p.kind))
         return out
-    raise TypeError(f"no exact kernel curve for {type(curve).__name__}")
+    bspl = polynomial_spline(curve)
+    if bspl is not None:
+        t0, t1 = bspl.domain
+        return [Piece(bspl.geom(), t0, t1, t0, t1, _own, "bspline")]
+    return [_affine_image(p, m) for p in base]
+
+
+def is_supported(curve) -> bool:
+    """Whether ``curve`` has an exact kernel form (decided without any kernel call)."""
+    if isinstance(curve, TransformedCurve):
+        return is_supported(curve.base)
+    return _pieces.dispatch(type(curve)) is not _pieces.dispatch(object) or polynomial_spline(curve) is not None
 
 
 def pieces(curve: Curve) -> list[Piece]:
     """Exact kernel pieces of ``curve`` in parameter order; ``ValueError`` for an unknown curve type."""
     try:
-        return pieces_unchecked(curve)
+        return _pieces(curve)
     except TypeError:
         raise ValueError(f"profile: expected a parasurf curve with an exact kernel form (Line, Polyline, Ellipse, "
                          f"Parabola, Hyperbola, HermiteCubic, ParabolicBlend, BezierCurve, BSplineCurve or a "

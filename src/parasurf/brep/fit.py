@@ -7,7 +7,8 @@ interpolation at the analytic parameters themselves (scipy ``make_interp_spline`
 direction, not-a-knot), so the B-spline's (U, V) *is* the analytic (u, v) and the
 parametric deviation |Q(u, v) - S(u, v)| -- an upper bound of the distance between
 the surfaces -- is measured directly on the samples and the quarter points of every cell
-of the interpolation grid (midpoints only above 257 samples per direction). The grid is doubled until that bound is within the tolerance.
+of the interpolation grid (midpoints only above 257 samples per direction). The grid is
+doubled until that bound is within the tolerance.
 """
 from __future__ import annotations
 
@@ -15,22 +16,24 @@ from dataclasses import dataclass
 
 import numpy as np
 from OCP.Geom import Geom_BSplineSurface
-from scipy.interpolate import BSpline, make_interp_spline
 
 from ..errors import KernelError
-from ..kernel import guard as K
+from ..kernel import convert, guard
 
 __all__: list[str] = []
 
 
 @dataclass
 class Fit:
+    """A fitted B-spline surface, its measured parametric deviation and the samples per direction."""
+
     geom: object
     deviation: float
     samples: tuple[int, int]
 
 
 def _interp(x, y, k, axis):
+    from scipy.interpolate import make_interp_spline  # only a build that fits needs scipy
     if len(x) <= k:
         k = len(x) - 1
     s = make_interp_spline(x, y, k=k, axis=axis)
@@ -38,6 +41,7 @@ def _interp(x, y, k, axis):
 
 
 def _design(x, t, k):
+    from scipy.interpolate import BSpline
     return BSpline.design_matrix(np.clip(x, t[k], t[-k - 1]), t, k).toarray()
 
 
@@ -95,9 +99,9 @@ def fit_patch(surface, u_range, v_range, *, degree_u: int, degree_v: int, tol: f
             nu = 2 * nu - 1
         if grow_v:
             nv = 2 * nv - 1
-    uk, um_ = K.knots_and_mults(tu)
-    vk, vm_ = K.knots_and_mults(tv)
-    with K.kernel("Geom_BSplineSurface"):
-        g = Geom_BSplineSurface(K.array2_pnt(coef), K.array1_real(uk), K.array1_real(vk), K.array1_int(um_),
-                                K.array1_int(vm_), ku, kv)
+    uk, um_ = convert.knots_and_mults(tu)
+    vk, vm_ = convert.knots_and_mults(tv)
+    with guard.kernel("Geom_BSplineSurface"):
+        g = Geom_BSplineSurface(convert.array2_pnt(coef), convert.array1_real(uk), convert.array1_real(vk),
+                                convert.array1_int(um_), convert.array1_int(vm_), ku, kv)
     return Fit(g, dev, (nu, nv))

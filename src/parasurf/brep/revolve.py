@@ -42,16 +42,21 @@ inside the spans for derivatives, plus the span ends.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from OCP.BRep import BRep_Tool
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeRevol
 from OCP.Geom import Geom_SurfaceOfRevolution
-from OCP.TopAbs import TopAbs_SOLID
 
-from ..analytic import curves as C
+from ..analytic import curves as analytic_curves
+from ..analytic import splines
 from ..analytic.base import TransformedCurve
-from ..kernel import guard as K
-from . import curves as KC
+from ..analytic.surfaces.revolution import Revolution
+from ..errors import KernelError
+from ..kernel import convert, guard, topo
+from . import curves, make
+from .registry import Built, Request, construct
 
 __all__: list[str] = []
 
@@ -63,19 +68,32 @@ _KINDS = {
 }
 
 
+@functools.singledispatch
+def _interior_breaks(curve) -> list[float]:
+    """Interior parameters where the curve may lose smoothness (none for a smooth curve)."""
+    return []
+
+
+@_interior_breaks.register
+def _(curve: analytic_curves.Polyline) -> list[float]:
+    return list(range(1, curve.n_segments))
+
+
+@_interior_breaks.register
+def _(curve: splines.BSplineCurve) -> list[float]:
+    lo, hi = curve.domain
+    return [x for x in np.asarray(curve.knots, dtype=np.float64) if lo < x < hi]
+
+
+@_interior_breaks.register
+def _(curve: TransformedCurve) -> list[float]:
+    return list(breakpoints(curve.base))
+
+
 def breakpoints(curve) -> np.ndarray:
     """Parameters where the curve may lose smoothness (span ends), sorted, including the domain ends."""
     lo, hi = curve.domain
-    pts = [lo, hi]
-    if isinstance(curve, C.Polyline):
-        pts += list(range(1, curve.n_segments))
-    knots = getattr(curve, "knots", None)
-    if knots is not None and type(curve).__name__ == "BSplineCurve":
-        k = np.asarray(knots, dtype=np.float64)
-        pts += [x for x in k if lo < x < hi]
-    if isinstance(curve, TransformedCurve):
-        pts += list(breakpoints(curve.base))
-    return np.unique(np.asarray(pts, dtype=np.float64))
+    return np.unique(np.asarray([lo, hi] + _interior_breaks(curve), dtype=np.float64))
 
 
 def span_samples(curve, per_span: int = 65):
@@ -89,7 +107,11 @@ def span_samples(curve, per_span: int = 65):
 
 
 class Analysis:
-    """What the refusal rule and the solid decision need to know about a profile and an axis."""
+    """What the refusal rule and the solid decision need to know about a profile and an axis.
+
+    ``size`` is the profile's own bounding-box diagonal and ``eps = 1e-9 max(size, largest
+    radius)`` the distance below which a point counts as on the axis.
+    """
 
     def __init__(self, surface):
         prof = surface.profile
@@ -99,18 +121,13 @@ class Analysis:
         t_int, span = span_samples(prof)
         t_all = np.unique(np.r_[lo, hi, t_int, breakpoints(prof)])
         p = prof.evaluate(t_all)
-        w = p - self.a0
-        ax = w @ self.n
-        rv = w - ax[:, None] * self.n
-        r = np.linalg.norm(rv, axis=1)
+        ax, rv, r = self._cylindrical(p)
         self.size = float(np.linalg.norm(p.max(0) - p.min(0))) or float(np.max(np.abs(p))) or 1.0
         self.eps = 1e-9 * max(self.size, float(r.max()))
         self.t, self.points, self.axial, self.radius = t_all, p, ax, r
         ends = prof.evaluate(np.array([lo, hi]))
         self.closed = bool(np.linalg.norm(ends[1] - ends[0]) <= self.eps)
-        we = ends - self.a0
-        re = np.linalg.norm(we - (we @ self.n)[:, None] * self.n, axis=1)
-        self.ends_on_axis = bool(np.all(re <= self.eps))
+        self.ends_on_axis = bool(np.all(self._cylindrical(ends)[2] <= self.eps))
         self.full_turn = bool(surface.angle >= _TWO_PI * (1 - 1e-12))
         self.on_axis = bool(r.max() <= self.eps)
         self.crosses = False
@@ -121,48 +138,61 @@ class Analysis:
         if self.on_axis:
             return
         e1 = rv[int(np.argmax(r))] / r.max()
-        normal = np.cross(self.n, e1)
-        self.coplanar = bool(np.all(np.abs(rv @ normal) <= self.eps))
+        self.coplanar = bool(np.all(np.abs(rv @ np.cross(self.n, e1)) <= self.eps))
         interior = (t_all > lo) & (t_all < hi)
         if self.coplanar:
-            s = rv @ e1
-            self.e1 = e1
-            self.signed = s
-            self.crosses = bool(s.min() < -self.eps and s.max() > self.eps)
-            near = interior & (np.abs(s) <= self.eps)
-            # a straight span lying on the axis (a closed profile that includes its axis segment)
-            # revolves to nothing: it only closes the section, so it is not a pinch
-            bp = breakpoints(prof)
-            for a, b in zip(bp[:-1], bp[1:]):
-                inside = (t_all >= a) & (t_all <= b)
-                if np.all(np.abs(s[inside]) <= self.eps):
-                    near &= ~inside
-                    self.on_axis_spans = True
-            if not self.crosses and np.any(near):
-                self.touch_t = float(t_all[np.flatnonzero(near)[0]])
+            self._coplanar(prof, rv, e1, interior)
         else:
-            near = interior & (r <= self.eps)
-            if np.any(near):
-                self.touch_t = float(t_all[np.flatnonzero(near)[0]])
-            d1 = prof.derivative(t_int)
-            w = prof.evaluate(t_int) - self.a0
-            axw = w @ self.n
-            rvw = w - axw[:, None] * self.n
-            rw = np.linalg.norm(rvw, axis=1)
-            da = d1 @ self.n
-            with np.errstate(invalid="ignore", divide="ignore"):
-                dr = np.einsum("ij,ij->i", rvw, d1) / rw
-            speed = np.linalg.norm(d1, axis=1)
-            msp = np.hypot(da, dr)
-            stall = msp <= 1e-9 * speed
-            if np.any(stall):
-                self.fold = float(t_int[np.flatnonzero(stall)[0]])
-            else:
-                m = np.stack([da, dr], axis=1) / msp[:, None]
-                same = span[1:] == span[:-1]
-                rev = same & (np.einsum("ij,ij->i", m[1:], m[:-1]) < 0)
-                if np.any(rev):
-                    self.fold = float(t_int[np.flatnonzero(rev)[0]])
+            self._skew(prof, r, interior, t_int, span)
+
+    def _cylindrical(self, p: np.ndarray):
+        """Axial position (N,), radial vector (N, 3) and radius (N,) of points (N, 3)."""
+        w = p - self.a0
+        ax = w @ self.n
+        rv = w - ax[:, None] * self.n
+        return ax, rv, np.linalg.norm(rv, axis=1)
+
+    def _coplanar(self, prof, rv: np.ndarray, e1: np.ndarray, interior: np.ndarray) -> None:
+        """Crossing and touching of a profile in a plane through the axis (signed distance s)."""
+        t_all = self.t
+        s = rv @ e1
+        self.e1 = e1
+        self.signed = s
+        self.crosses = bool(s.min() < -self.eps and s.max() > self.eps)
+        near = interior & (np.abs(s) <= self.eps)
+        # a straight span lying on the axis (a closed profile that includes its axis segment)
+        # revolves to nothing: it only closes the section, so it is not a pinch
+        bp = breakpoints(prof)
+        for a, b in zip(bp[:-1], bp[1:]):
+            inside = (t_all >= a) & (t_all <= b)
+            if np.all(np.abs(s[inside]) <= self.eps):
+                near &= ~inside
+                self.on_axis_spans = True
+        if not self.crosses and np.any(near):
+            self.touch_t = float(t_all[np.flatnonzero(near)[0]])
+
+    def _skew(self, prof, r: np.ndarray, interior: np.ndarray, t_int: np.ndarray, span: np.ndarray) -> None:
+        """Touching, stalling and folding of a profile not coplanar with the axis: the meridian
+        (a(t), r(t)) must move (sqrt(a'^2 + r'^2) > 1e-9 |P'|) and not turn back inside a span."""
+        near = interior & (r <= self.eps)
+        if np.any(near):
+            self.touch_t = float(self.t[np.flatnonzero(near)[0]])
+        d1 = prof.derivative(t_int)
+        _, rvw, rw = self._cylindrical(prof.evaluate(t_int))
+        da = d1 @ self.n
+        with np.errstate(invalid="ignore", divide="ignore"):
+            dr = np.einsum("ij,ij->i", rvw, d1) / rw
+        speed = np.linalg.norm(d1, axis=1)
+        msp = np.hypot(da, dr)
+        stall = msp <= 1e-9 * speed
+        if np.any(stall):
+            self.fold = float(t_int[np.flatnonzero(stall)[0]])
+            return
+        m = np.stack([da, dr], axis=1) / msp[:, None]
+        same = span[1:] == span[:-1]
+        rev = same & (np.einsum("ij,ij->i", m[1:], m[:-1]) < 0)
+        if np.any(rev):
+            self.fold = float(t_int[np.flatnonzero(rev)[0]])
 
     @property
     def can_solid(self) -> bool:
@@ -172,8 +202,8 @@ class Analysis:
 def check(surface, solid, notes: list[str]) -> Analysis:
     """Apply the refusal rule of the module docstring; return the analysis."""
     name = type(surface).__name__
-    if not KC.is_supported(surface.profile):
-        KC.pieces(surface.profile)  # raises the ValueError naming the unsupported profile type
+    if not curves.is_supported(surface.profile):
+        curves.pieces(surface.profile)  # raises the ValueError naming the unsupported profile type
     an = Analysis(surface)
     if an.on_axis:
         raise ValueError(f"profile: the {type(surface.profile).__name__} profile of this {name} lies on the axis of "
@@ -204,22 +234,14 @@ def check(surface, solid, notes: list[str]) -> Analysis:
     return an
 
 
-def build(surface, solid, notes: list[str]):
-    """Return (shape, kind, face_param)."""
-    an = check(surface, solid, notes)
-    make_solid = an.can_solid and solid is not False
-    kind = _KINDS.get(type(surface).__name__, "revolution")
-    pcs = KC.pieces(surface.profile)
-    axis = K.ax1(an.a0, an.n)
-    angle = float(surface.angle)
-    if an.crosses:
-        return _build_crossing(surface, an, pcs, axis, angle, notes), kind, None, an.size
+def _profile_edges(surface, an: Analysis, pcs: list, make_solid: bool):
+    """The edge, wire or planar face to revolve."""
     if an.closed and len(pcs) == 1:
         # A closed smooth profile as two half edges: the revolved surface then has no face that
         # closes on itself in both directions, which STEP round trips (and other readers) need.
         p = pcs[0]
         um = 0.5 * (p.u0 + p.u1)
-        edges = [K.edge(p.geom, p.u0, um), K.edge(p.geom, um, p.u1)]
+        edges = [make.edge(p.geom, p.u0, um), make.edge(p.geom, um, p.u1)]
     else:
         edges = [p.edge() for p in pcs]
     if make_solid:
@@ -227,29 +249,49 @@ def build(surface, solid, notes: list[str]):
             lo, hi = surface.profile.domain
             ends = surface.profile.evaluate(np.array([lo, hi]))
             # the closing segment lies on the axis: its revolution is degenerate and contributes no face
-            edges.append(KC._line_piece(ends[1], ends[0], 0.0, 1.0).edge())
-        prof = K.planar_face(K.wire(edges))
-    else:
-        prof = edges[0] if len(edges) == 1 else K.wire(edges)
-    with K.kernel("BRepPrimAPI_MakeRevol"):
-        shape = K.done(BRepPrimAPI_MakeRevol(prof, axis, angle, True), "BRepPrimAPI_MakeRevol")
-    if make_solid:
-        sol = K.first(shape, TopAbs_SOLID)
-        if sol is None:
-            raise K.KernelError("BRepPrimAPI_MakeRevol", "revolving the closed profile gave no solid")
-        shape = sol
-    face_param = _elementary_face_param(surface, shape, an.size)
-    if face_param is None and len(pcs) == 1 and pcs[0].to_kernel is not None:
-        fs = K.faces(shape)
-        lat = [f for f in fs if isinstance(BRep_Tool.Surface_s(f), Geom_SurfaceOfRevolution)]
-        if len(lat) == 1:
-            f = pcs[0].to_kernel
+            edges.append(curves.line_piece(ends[1], ends[0], 0.0, 1.0).edge())
+        return make.planar_face(make.wire(edges))
+    return edges[0] if len(edges) == 1 else make.wire(edges)
 
-            def face_param(t, phi, f=f):
-                # Geom_SurfaceOfRevolution: U is the angle from the meridian (phi), V the curve parameter
-                t, phi = np.broadcast_arrays(np.asarray(t, dtype=np.float64), np.asarray(phi, dtype=np.float64))
-                return np.stack([phi, f(t)], axis=-1)
-    return shape, kind, face_param, an.size
+
+def _curve_face_param(shape, pcs: list):
+    """face_param of a one-piece profile revolved into one Geom_SurfaceOfRevolution face, else None."""
+    if len(pcs) != 1 or pcs[0].to_kernel is None:
+        return None
+    lateral = [f for f in topo.faces(shape) if isinstance(BRep_Tool.Surface_s(f), Geom_SurfaceOfRevolution)]
+    if len(lateral) != 1:
+        return None
+    f = pcs[0].to_kernel
+
+    def face_param(t, phi):
+        # Geom_SurfaceOfRevolution: U is the angle from the meridian (phi), V the curve parameter
+        t, phi = np.broadcast_arrays(np.asarray(t, dtype=np.float64), np.asarray(phi, dtype=np.float64))
+        return np.stack([phi, f(t)], axis=-1)
+    return face_param
+
+
+@construct.register
+def build(surface: Revolution, request: Request) -> Built:
+    """BRepPrimAPI_MakeRevol of the exact profile edges, after the refusal rule (module docstring)."""
+    an = check(surface, request.solid, request.notes)
+    make_solid = an.can_solid and request.solid is not False
+    kind = _KINDS.get(type(surface).__name__, "revolution")
+    pcs = curves.pieces(surface.profile)
+    axis = convert.ax1(an.a0, an.n)
+    angle = float(surface.angle)
+    if an.crosses:
+        return Built(_build_crossing(surface, an, pcs, axis, angle, request.notes), True, 0.0, kind, None,
+                     self_intersecting=True)
+    prof = _profile_edges(surface, an, pcs, make_solid)
+    with guard.kernel("BRepPrimAPI_MakeRevol"):
+        shape = guard.done(BRepPrimAPI_MakeRevol(prof, axis, angle, True), "BRepPrimAPI_MakeRevol")
+    if make_solid:
+        sol = topo.first(shape, "solid")
+        if sol is None:
+            raise KernelError("BRepPrimAPI_MakeRevol", "revolving the closed profile gave no solid")
+        shape = sol
+    face_param = _elementary_face_param(surface, shape, an.size) or _curve_face_param(shape, pcs)
+    return Built(shape, True, 0.0, kind, face_param)
 
 
 def _elementary_face_param(surface, shape, size):
@@ -262,7 +304,7 @@ def _elementary_face_param(surface, shape, size):
     Verified on sample points; None when it does not reproduce them.
     """
     from OCP.BRepTools import BRepTools
-    fs = K.faces(shape)
+    fs = topo.faces(shape)
     if len(fs) != 1:
         return None
     g = BRep_Tool.Surface_s(fs[0])
@@ -331,14 +373,10 @@ def _crossings(surface, an) -> np.ndarray:
 def _build_crossing(surface, an, pcs, axis, angle, notes):
     """A profile crossing the axis cannot be revolved in one piece (the kernel refuses); revolve each
     arc between crossings (each touches the axis only at its ends) and keep them as one compound."""
-    from OCP.BRep import BRep_Builder
-    from OCP.TopoDS import TopoDS_Compound
     cuts = _crossings(surface, an)
     lo, hi = surface.profile.domain
     bounds = np.unique(np.r_[lo, cuts, hi])
-    builder = BRep_Builder()
-    comp = TopoDS_Compound()
-    builder.MakeCompound(comp)
+    parts = []
     for a, b in zip(bounds[:-1], bounds[1:]):
         edges = []
         for p in pcs:
@@ -346,12 +384,11 @@ def _build_crossing(surface, an, pcs, axis, angle, notes):
             if tb <= ta:
                 continue
             if p.to_kernel is None:
-                raise K.KernelError("split profile at the axis", f"no parameter map for a {p.kind} piece")
-            edges.append(K.edge(p.geom, float(p.to_kernel(ta)), float(p.to_kernel(tb))))
-        prof = edges[0] if len(edges) == 1 else K.wire(edges)
-        with K.kernel("BRepPrimAPI_MakeRevol"):
-            part = K.done(BRepPrimAPI_MakeRevol(prof, axis, angle, True), "BRepPrimAPI_MakeRevol")
-        builder.Add(comp, part)
+                raise KernelError("split profile at the axis", f"no parameter map for a {p.kind} piece")
+            edges.append(make.edge(p.geom, float(p.to_kernel(ta)), float(p.to_kernel(tb))))
+        prof = edges[0] if len(edges) == 1 else make.wire(edges)
+        with guard.kernel("BRepPrimAPI_MakeRevol"):
+            parts.append(guard.done(BRepPrimAPI_MakeRevol(prof, axis, angle, True), "BRepPrimAPI_MakeRevol"))
     notes.append(f"split at {len(cuts)} axis crossing(s) (t = {', '.join(f'{c:.6g}' for c in cuts)}); "
                  f"{len(bounds) - 1} revolved pieces kept as one compound")
-    return comp
+    return topo.compound(parts)

@@ -1,38 +1,25 @@
 """Exact B-rep of the patch surfaces: Bézier, B-spline, bilinear, Coons, ruled, elliptic cone, triaxial ellipsoid.
 
-Each builder returns ``(shape, exact, tolerance, kind, face_param, notes)`` pieces through
-:class:`Built`; where the kernel parametrisation is the analytic one (up to an affine map)
-``face_param`` says so.
+Each builder returns a :class:`~.registry.Built` and is registered for its analytic class
+right below it (:func:`~.registry.construction`); where the kernel parametrisation is the
+analytic one (up to an affine map) ``face_param`` says so.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Callable, Optional
-
 import numpy as np
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeRevol
 from OCP.Geom import Geom_BezierSurface, Geom_BSplineCurve, Geom_BSplineSurface, Geom_Circle
-from OCP.TopAbs import TopAbs_SOLID
 
+from ..analytic.curves import Ellipse
+from ..analytic.surfaces import coons, patches, quadrics
+from ..analytic.surfaces import ruled as ruled_surfaces
 from ..errors import KernelError
-from ..kernel import guard as K
-from . import curves as KC
-from . import fit as F
+from ..kernel import convert, guard, topo
+from . import curves, fit, make, sweeps
+from .registry import Built, Request, closes, construction, identity_param
 
 __all__: list[str] = []
-
-
-@dataclass
-class Built:
-    shape: object
-    exact: bool
-    tolerance: float
-    kind: str
-    face_param: Optional[Callable] = None
-    notes: list = field(default_factory=list)
-    size: float = 1.0
-    geom: object = None
-    vbreaks: object = None
 
 
 def c0_breaks(g, closed: bool) -> np.ndarray:
@@ -49,67 +36,65 @@ def c0_breaks(g, closed: bool) -> np.ndarray:
 
 def split_faces(g, vb, size):
     """Faces of the surface ``g`` over consecutive V ranges ``vb``, sewn into a shell (or one face)."""
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     u0, u1 = g.Bounds()[0], g.Bounds()[1]
     faces = []
-    with K.kernel("BRepBuilderAPI_MakeFace (span)"):
+    with guard.kernel("BRepBuilderAPI_MakeFace (span)"):
         for a, b in zip(vb[:-1], vb[1:]):
-            faces.append(K.done(BRepBuilderAPI_MakeFace(g, u0, u1, float(a), float(b), 1e-7),
-                                "BRepBuilderAPI_MakeFace (span)"))
+            faces.append(guard.done(BRepBuilderAPI_MakeFace(g, u0, u1, float(a), float(b), 1e-7),
+                                    "BRepBuilderAPI_MakeFace (span)"))
     if len(faces) == 1:
         return faces[0]
-    return K.sew(faces, 1e-7 * size)
-
-
-def identity_param(u, v):
-    u, v = np.broadcast_arrays(np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64))
-    return np.stack([u, v], axis=-1)
-
-
-def _size(points) -> float:
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    return float(np.linalg.norm(p.max(0) - p.min(0))) or 1.0
+    return make.sew(faces, 1e-7 * size)
 
 
 def _check_net_not_degenerate(name, net):
     net = np.asarray(net, dtype=np.float64)
-    if _size(net) <= 0 or np.ptp(net.reshape(-1, 3), axis=0).max() == 0:
+    if np.ptp(net.reshape(-1, 3), axis=0).max() == 0:
         raise ValueError(f"{name}: all control points coincide; the surface has no area")
 
 
 def bezier_surface(net, kind="bezier-surface") -> Built:
+    """Geom_BezierSurface of the control net (n, m, 3)."""
     net = np.asarray(net, dtype=np.float64)
     _check_net_not_degenerate("net", net)
-    with K.kernel("Geom_BezierSurface"):
-        g = Geom_BezierSurface(K.array2_pnt(net))
-    return Built(K.face_from_surface(g, 1e-7), True, 0.0, kind, identity_param, size=_size(net))
+    with guard.kernel("Geom_BezierSurface"):
+        g = Geom_BezierSurface(convert.array2_pnt(net))
+    return Built(make.face_from_surface(g, 1e-7), True, 0.0, kind, identity_param)
+
+
+@construction(patches.BezierSurface)
+def _(s, request: Request, make_solid: bool) -> Built:
+    return bezier_surface(s.net)
 
 
 def bspline_geom(net, weights, knots_u, knots_v, degree_u, degree_v):
-    uk, um = K.knots_and_mults(knots_u)
-    vk, vm = K.knots_and_mults(knots_v)
-    with K.kernel("Geom_BSplineSurface"):
+    """Geom_BSplineSurface of a net (n, m, 3), weights (n, m) or None and full knot vectors."""
+    uk, um = convert.knots_and_mults(knots_u)
+    vk, vm = convert.knots_and_mults(knots_v)
+    with guard.kernel("Geom_BSplineSurface"):
         if weights is None:
-            return Geom_BSplineSurface(K.array2_pnt(net), K.array1_real(uk), K.array1_real(vk), K.array1_int(um),
-                                       K.array1_int(vm), int(degree_u), int(degree_v))
-        return Geom_BSplineSurface(K.array2_pnt(net), K.array2_real(weights), K.array1_real(uk), K.array1_real(vk),
-                                   K.array1_int(um), K.array1_int(vm), int(degree_u), int(degree_v))
+            return Geom_BSplineSurface(convert.array2_pnt(net), convert.array1_real(uk), convert.array1_real(vk),
+                                       convert.array1_int(um), convert.array1_int(vm), int(degree_u), int(degree_v))
+        return Geom_BSplineSurface(convert.array2_pnt(net), convert.array2_real(weights), convert.array1_real(uk),
+                                   convert.array1_real(vk), convert.array1_int(um), convert.array1_int(vm),
+                                   int(degree_u), int(degree_v))
 
 
-def bspline_surface(s) -> Built:
+@construction(patches.BSplineSurface)
+def bspline_surface(s, request: Request, make_solid: bool) -> Built:
     """Geom_BSplineSurface from the analytic surface's own poles, knots (as multiplicities) and weights."""
     net = np.asarray(s.net, dtype=np.float64)
     _check_net_not_degenerate("net", net)
-    w = None if getattr(s, "weights", None) is None else np.asarray(s.weights, dtype=np.float64)
+    w = None if s.weights is None else np.asarray(s.weights, dtype=np.float64)
     g = bspline_geom(net, w, s.knots_u, s.knots_v, s.degree_u, s.degree_v)
     (u0, u1), (v0, v1) = s.domain
-    with K.kernel("BRepBuilderAPI_MakeFace"):
-        from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
-        f = K.done(BRepBuilderAPI_MakeFace(g, u0, u1, v0, v1, 1e-7), "BRepBuilderAPI_MakeFace")
-    return Built(f, True, 0.0, "bspline-surface" if w is None else "nurbs-surface", identity_param, size=_size(net))
+    with guard.kernel("BRepBuilderAPI_MakeFace"):
+        f = guard.done(BRepBuilderAPI_MakeFace(g, u0, u1, v0, v1, 1e-7), "BRepBuilderAPI_MakeFace")
+    return Built(f, True, 0.0, "bspline-surface" if w is None else "nurbs-surface", identity_param)
 
 
-def bilinear(s) -> Built:
+@construction(ruled_surfaces.Bilinear)
+def bilinear(s, request: Request, make_solid: bool) -> Built:
     """Exact degree-(1, 1) Bézier patch; its poles are the four corners (Eq. 6-40 form)."""
     net = np.array([[s.p00, s.p01], [s.p10, s.p11]], dtype=np.float64)
     d = net.reshape(-1, 3)
@@ -117,51 +102,51 @@ def bilinear(s) -> Built:
             np.linalg.norm(s.p01 - s.p00) == 0 and np.linalg.norm(s.p11 - s.p10) == 0:
         raise ValueError(f"p00, p01, p10, p11: two opposite boundary edges have zero length "
                          f"(corners {d.tolist()}); the bilinear surface has no area")
-    b = bezier_surface(net, kind="bilinear")
-    return b
+    return bezier_surface(net, kind="bilinear")
 
 
 # -- compatible B-spline forms ---------------------------------------------------------------
 
-def _bs_curve(spl: "KC.Spline") -> Geom_BSplineCurve:
+def _bs_curve(spl: curves.Spline) -> Geom_BSplineCurve:
     return spl.reparametrized(0.0, 1.0).geom()
 
 
 def _read_curve(c: Geom_BSplineCurve):
+    """Poles (n, 3), weights (n,), distinct knots, multiplicities and degree of a B-spline curve."""
     n = c.NbPoles()
-    poles = np.array([[c.Pole(i).X(), c.Pole(i).Y(), c.Pole(i).Z()] for i in range(1, n + 1)])
+    poles = np.array([convert.xyz(c.Pole(i)) for i in range(1, n + 1)])
     w = np.array([c.Weight(i) for i in range(1, n + 1)])
     knots = [c.Knot(i) for i in range(1, c.NbKnots() + 1)]
     mults = [c.Multiplicity(i) for i in range(1, c.NbKnots() + 1)]
     return poles, w, np.array(knots), np.array(mults), c.Degree()
 
 
-def compatible(curves: list) -> list:
+def compatible(splines: list) -> list:
     """Bring B-spline curves on [0, 1] to one degree and one knot vector (exact: degree
     elevation and knot insertion do not change a curve)."""
-    with K.kernel("Geom_BSplineCurve compatibility"):
-        deg = max(c.Degree() for c in curves)
-        for c in curves:
+    with guard.kernel("Geom_BSplineCurve compatibility"):
+        deg = max(c.Degree() for c in splines)
+        for c in splines:
             if c.Degree() < deg:
                 c.IncreaseDegree(deg)
         union: dict[float, int] = {}
-        for c in curves:
+        for c in splines:
             for i in range(1, c.NbKnots() + 1):
                 k = round(c.Knot(i), 14)
                 union[k] = max(union.get(k, 0), c.Multiplicity(i))
-        for c in curves:
+        for c in splines:
             for k, m in union.items():
                 c.InsertKnot(k, m, 1e-12, False)
-    return curves
+    return splines
 
 
-def ruled_exact(c0, c1) -> Optional[tuple]:
+def ruled_exact(c0, c1) -> tuple | None:
     """Exact ruled B-spline (degree 1 across) when both curves have a B-spline form whose kernel
     parameter maps the same way onto their own parameter, with equal weights; else None.
 
     Returns (net, weights, knots_u, knots_w, degree_u, degree_w, kernel_is_own_parameter).
     """
-    r0, r1 = KC.rational_spline(c0), KC.rational_spline(c1)
+    r0, r1 = curves.rational_spline(c0), curves.rational_spline(c1)
     if r0 is None or r1 is None or r0[1] != r1[1]:
         return None
     s0, s1 = r0[0], r1[0]
@@ -178,12 +163,13 @@ def ruled_exact(c0, c1) -> Optional[tuple]:
     return net, weights, np.array([0.0, 0.0, 1.0, 1.0]), flat_w, 1, d, r0[1] == ("own",)
 
 
-def ruled(s, tol) -> Built:
+def ruled(s, tol: float, size: float) -> Built:
+    """The ruled surface between s.c0 and s.c1: exact where they have compatible rational forms
+    (:func:`ruled_exact`), else a B-spline fitted within ``tol``; split at the sections' C0 knots."""
     c0, c1 = s.c0, s.c1
     sample_w = np.linspace(0.0, 1.0, 65)
     a = c0.evaluate(c0.domain[0] + sample_w * (c0.domain[1] - c0.domain[0]))
     b = c1.evaluate(c1.domain[0] + sample_w * (c1.domain[1] - c1.domain[0]))
-    size = _size(np.r_[a, b])
     if np.max(np.linalg.norm(a - b, axis=1)) <= 1e-12 * size:
         raise ValueError("c0, c1: the two curves of the ruled surface coincide (every ruling has zero length); "
                          "the surface has no area")
@@ -193,28 +179,79 @@ def ruled(s, tol) -> Built:
         net, w, ku, kw, du, dw, own = ex
         g = bspline_geom(net, w, ku, kw, du, dw)
         vb = c0_breaks(g, closed)
-        return Built(split_faces(g, vb, size), True, 0.0, "ruled", identity_param if own else None, size=size,
+        return Built(split_faces(g, vb, size), True, 0.0, "ruled", identity_param if own else None,
                      geom=g, vbreaks=vb)
-    fitted = F.fit_patch(s, (0.0, 1.0), (0.0, 1.0), degree_u=1, degree_v=3, tol=tol)
+    fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), degree_u=1, degree_v=3, tol=tol)
     vb = c0_breaks(fitted.geom, closed)
     return Built(split_faces(fitted.geom, vb, size), False, float(tol), "ruled-fitted", identity_param,
                  [f"ruled surface between curves without a common rational form: B-spline fitted at "
                   f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation {fitted.deviation:.3g} "
-                  f"(tolerance {tol:.3g})"], size=size, geom=fitted.geom, vbreaks=vb)
+                  f"(tolerance {tol:.3g})"], geom=fitted.geom, vbreaks=vb)
 
 
-def linear_coons(s, tol) -> Built:
-    """LinearCoons of polynomial boundaries as an exact B-spline: the Boolean sum
-    ruled_w(P(u,0), P(u,1)) + ruled_u(P(0,w), P(1,w)) - bilinear(corners), made compatible."""
-    spl = [KC.polynomial_spline(c) for c in (s.c_u0, s.c_u1, s.c_0w, s.c_1w)]
-    pts = np.concatenate([c.evaluate(np.linspace(*c.domain, 33)) for c in (s.c_u0, s.c_u1, s.c_0w, s.c_1w)])
-    size = _size(pts)
-    if any(x is None or x.weights is not None for x in spl):
-        fitted = F.fit_patch(s, (0.0, 1.0), (0.0, 1.0), degree_u=3, degree_v=3, tol=tol)
-        return Built(K.face_from_surface(fitted.geom, 1e-7), False, float(tol), "coons-linear-fitted",
-                     identity_param, [f"Coons patch with non-polynomial boundaries: B-spline fitted at "
-                                      f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation "
-                                      f"{fitted.deviation:.3g}"], size=size)
+def _cap_ruled(b: Built, size: float) -> Built:
+    """Close a ruled loft between closed sections with planar caps (the iso-curves u = 0 and u = 1)."""
+    g, vb = b.geom, b.vbreaks
+    caps = []
+    with guard.kernel("ruled caps"):
+        for u in (0.0, 1.0):
+            iso = g.UIso(u)
+            w = make.wire([make.edge(iso, float(va), float(vb_)) for va, vb_ in zip(vb[:-1], vb[1:])])
+            mk = BRepBuilderAPI_MakeFace(w, True)
+            if not mk.IsDone():
+                b.notes.append("ruled loft: a section is not planar; left open (a shell)")
+                return b
+            caps.append(mk.Shape())
+    shell = make.sew(topo.faces(b.shape) + caps, max(1e-7 * size, 10 * b.tolerance))
+    b.shape = make.solid_from_shell(shell)
+    b.face_param = None
+    b.notes.append("closed sections: capped with planar faces into a solid")
+    return b
+
+
+@closes.register
+def _(surface: ruled_surfaces.Ruled, size: float) -> tuple[bool, str]:
+    if not all(sweeps.profile_closed(c, size) for c in (surface.c0, surface.c1)):
+        return False, "its two sections are not both closed curves"
+    sec = [c.evaluate(np.linspace(*c.domain, 65)) for c in (surface.c0, surface.c1)]
+    if not all(sweeps.planar(p, size) for p in sec):
+        return False, "its closed sections are not planar, so they cannot be capped with planar faces"
+    return True, ""
+
+
+@construction(ruled_surfaces.Ruled)
+def _(s, request: Request, make_solid: bool) -> Built:
+    b = ruled(s, request.tolerance, request.size)
+    return _cap_ruled(b, request.size) if make_solid else b
+
+
+def _compatible_surfaces(surfs: list) -> None:
+    """Bring B-spline surfaces to common degrees and knot vectors, in place (exact)."""
+    udeg = max(x.UDegree() for x in surfs)
+    vdeg = max(x.VDegree() for x in surfs)
+    for x in surfs:
+        x.IncreaseDegree(udeg, vdeg)
+    for getk, getm, ins, nb in (("UKnot", "UMultiplicity", "InsertUKnot", "NbUKnots"),
+                                ("VKnot", "VMultiplicity", "InsertVKnot", "NbVKnots")):
+        union: dict[float, int] = {}
+        for x in surfs:
+            for i in range(1, getattr(x, nb)() + 1):
+                k = round(getattr(x, getk)(i), 14)
+                union[k] = max(union.get(k, 0), getattr(x, getm)(i))
+        for x in surfs:
+            for k, m in union.items():
+                getattr(x, ins)(k, m, 1e-12, False)
+
+
+def _net(x) -> np.ndarray:
+    """The poles (n, m, 3) of a B-spline surface."""
+    return np.array([[convert.xyz(x.Pole(i, j)) for j in range(1, x.NbVPoles() + 1)]
+                     for i in range(1, x.NbUPoles() + 1)])
+
+
+def _boolean_sum(spl: list) -> Geom_BSplineSurface:
+    """ruled_w(P(u,0), P(u,1)) + ruled_u(P(0,w), P(1,w)) - bilinear(corners) of the four
+    polynomial boundary splines (u0, u1, 0w, 1w), as one B-spline (Eq. 6-42)."""
     gu0, gu1 = compatible([_bs_curve(spl[0]), _bs_curve(spl[1])])
     g0w, g1w = compatible([_bs_curve(spl[2]), _bs_curve(spl[3])])
     pu0, _, ku, mu, du = _read_curve(gu0)
@@ -231,69 +268,72 @@ def linear_coons(s, tol) -> Built:
         bspline_geom(np.stack([p0w, p1w], axis=0), None, lin, np.repeat(kw, mw), 1, dw),   # ruled in u
         bspline_geom(np.array([[c00, c01], [c10, c11]]), None, lin, lin, 1, 1),            # bilinear
     ]
-    with K.kernel("Geom_BSplineSurface compatibility"):
-        udeg = max(x.UDegree() for x in surfs)
-        vdeg = max(x.VDegree() for x in surfs)
-        for x in surfs:
-            x.IncreaseDegree(udeg, vdeg)
-        for getk, getm, ins, nb in (("UKnot", "UMultiplicity", "InsertUKnot", "NbUKnots"),
-                                    ("VKnot", "VMultiplicity", "InsertVKnot", "NbVKnots")):
-            union: dict[float, int] = {}
-            for x in surfs:
-                for i in range(1, getattr(x, nb)() + 1):
-                    k = round(getattr(x, getk)(i), 14)
-                    union[k] = max(union.get(k, 0), getattr(x, getm)(i))
-            for x in surfs:
-                for k, m in union.items():
-                    getattr(x, ins)(k, m, 1e-12, False)
-        nets = []
-        for x in surfs:
-            nets.append(np.array([[[x.Pole(i, j).X(), x.Pole(i, j).Y(), x.Pole(i, j).Z()]
-                                   for j in range(1, x.NbVPoles() + 1)] for i in range(1, x.NbUPoles() + 1)]))
+    with guard.kernel("Geom_BSplineSurface compatibility"):
+        _compatible_surfaces(surfs)
+        nets = [_net(x) for x in surfs]
         if not (nets[0].shape == nets[1].shape == nets[2].shape):
             raise KernelError("Coons compatibility", f"incompatible nets {[n.shape for n in nets]}")
         total = nets[0] + nets[1] - nets[2]
         res = surfs[0]
         for i in range(total.shape[0]):
             for j in range(total.shape[1]):
-                res.SetPole(i + 1, j + 1, K.pnt(total[i, j]))
-    return Built(K.face_from_surface(res, 1e-7), True, 0.0, "coons-linear", identity_param, size=size)
+                res.SetPole(i + 1, j + 1, convert.pnt(total[i, j]))
+    return res
 
 
-def bicubic_coons(s) -> Built:
-    b = bezier_surface(s.bezier_net(), kind="coons-bicubic")
-    return b
+@construction(coons.LinearCoons)
+def linear_coons(s, request: Request, make_solid: bool) -> Built:
+    """LinearCoons of polynomial boundaries as an exact B-spline (:func:`_boolean_sum`); other
+    boundaries give a fitted B-spline."""
+    spl = [curves.polynomial_spline(c) for c in (s.c_u0, s.c_u1, s.c_0w, s.c_1w)]
+    if any(x is None or x.weights is not None for x in spl):
+        tol = request.tolerance
+        fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), degree_u=3, degree_v=3, tol=tol)
+        return Built(make.face_from_surface(fitted.geom, 1e-7), False, float(tol), "coons-linear-fitted",
+                     identity_param, [f"Coons patch with non-polynomial boundaries: B-spline fitted at "
+                                      f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation "
+                                      f"{fitted.deviation:.3g}"])
+    return Built(make.face_from_surface(_boolean_sum(spl), 1e-7), True, 0.0, "coons-linear", identity_param)
 
 
-def elliptic_cone(s) -> Built:
+@construction(coons.BicubicCoons)
+def bicubic_coons(s, request: Request, make_solid: bool) -> Built:
+    return bezier_surface(s.bezier_net(), kind="coons-bicubic")
+
+
+@construction(quadrics.EllipticCone)
+def elliptic_cone(s, request: Request, make_solid: bool) -> Built:
     """Exact ruled NURBS (Eq. 6-32): the rational ellipse [a cos w, b sin w, c] (four exact rational
     quadratic quarter arcs) with its poles scaled by u about the apex for the rows u = lo, hi --
     every ruling is the line from the apex through the ellipse. Degree 1 in u, exact."""
-    from ..analytic.curves import Ellipse
-    spl, _ = KC.rational_spline(Ellipse(s.a, s.b, center=(0.0, 0.0, s.c)))
+    spl, _ = curves.rational_spline(Ellipse(s.a, s.b, center=(0.0, 0.0, s.c)))
     ell, w, knots, d = spl.poles, spl.weights, spl.knots, spl.degree
     lo, hi = s.u_range
     net = np.stack([lo * ell, hi * ell])
     weights = np.stack([w, w])
     g = bspline_geom(net, weights, np.array([lo, lo, hi, hi]), knots, 1, d)
-    with K.kernel("BRepBuilderAPI_MakeFace"):
-        f = K.face_from_surface(g, 1e-7)
-    size = _size(net)
-    return Built(f, True, 0.0, "elliptic-cone", None, size=size)
+    with guard.kernel("BRepBuilderAPI_MakeFace"):
+        f = make.face_from_surface(g, 1e-7)
+    return Built(f, True, 0.0, "elliptic-cone", None)
 
 
-def triaxial_ellipsoid(s) -> Built:
+@closes.register
+def _(surface: quadrics.TriaxialEllipsoid, size: float) -> tuple[bool, str]:
+    return True, ""
+
+
+@construction(quadrics.TriaxialEllipsoid)
+def triaxial_ellipsoid(s, request: Request, make_solid: bool) -> Built:
     """A unit sphere about x (revolved exact semicircle) mapped by diag(a, b, c): the affine image
-    of the sphere's exact NURBS is exact (poles mapped, weights kept)."""
-    with K.kernel("sphere"):
-        circ = Geom_Circle(K.ax2(np.zeros(3), np.array([0, 0, 1.0]), np.array([1.0, 0, 0])), 1.0)
-    e = K.edge(circ, 0.0, np.pi)
-    closing = KC._line_piece([-1.0, 0, 0], [1.0, 0, 0], 0.0, 1.0).edge()
-    face = K.planar_face(K.wire([e, closing]))
-    with K.kernel("BRepPrimAPI_MakeRevol"):
-        sh = K.done(BRepPrimAPI_MakeRevol(face, K.ax1(np.zeros(3), np.array([1.0, 0, 0])), 2 * np.pi, True),
-                    "BRepPrimAPI_MakeRevol")
-    sol = K.first(sh, TopAbs_SOLID)
-    m = np.diag([s.a, s.b, s.c, 1.0])
-    shape = K.transform_shape(sol, m)
-    return Built(shape, True, 0.0, "ellipsoid-triaxial", None, size=2 * max(s.a, s.b, s.c))
+    of the sphere's exact NURBS is exact (poles mapped, weights kept). Its shell unless a solid."""
+    x_axis = np.array([1.0, 0, 0])
+    with guard.kernel("sphere"):
+        circ = Geom_Circle(convert.ax2(np.zeros(3), np.array([0, 0, 1.0]), x_axis), 1.0)
+    e = make.edge(circ, 0.0, np.pi)
+    closing = curves.line_piece([-1.0, 0, 0], [1.0, 0, 0], 0.0, 1.0).edge()
+    face = make.planar_face(make.wire([e, closing]))
+    with guard.kernel("BRepPrimAPI_MakeRevol"):
+        sh = guard.done(BRepPrimAPI_MakeRevol(face, convert.ax1(np.zeros(3), x_axis), 2 * np.pi, True),
+                        "BRepPrimAPI_MakeRevol")
+    shape = convert.transform_shape(topo.first(sh, "solid"), np.diag([s.a, s.b, s.c, 1.0]))
+    return Built(shape if make_solid else topo.first(shape, "shell"), True, 0.0, "ellipsoid-triaxial", None)

@@ -18,26 +18,25 @@ from __future__ import annotations
 import numpy as np
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
 from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
-from OCP.TopAbs import TopAbs_SOLID
 
-from ..analytic import curves as C
+from ..analytic import curves as analytic_curves
 from ..analytic.base import TransformedCurve
+from ..analytic.surfaces.sweep import PathSweep, Sweep
 from ..errors import KernelError
-from ..kernel import guard as K
-from . import curves as KC
-from . import fit as F
+from ..kernel import convert, guard, topo
+from . import curves, fit, make
+from .registry import Built, Request, closes, construction, identity_param
 from .revolve import breakpoints
-from .surfaces import Built, identity_param
 
 __all__: list[str] = []
 
 
 def _is_linear_span(curve) -> bool:
-    if isinstance(curve, (C.Line, C.Polyline)):
+    if isinstance(curve, analytic_curves.Line | analytic_curves.Polyline):
         return True
     if isinstance(curve, TransformedCurve):
         return _is_linear_span(curve.base)
-    spl = KC.polynomial_spline(curve)
+    spl = curves.polynomial_spline(curve)
     return spl is not None and spl.degree == 1 and spl.weights is None
 
 
@@ -55,20 +54,28 @@ def planar(points, size) -> bool:
     return bool(sv[-1] / np.sqrt(len(p)) <= 1e-9 * size)
 
 
-def closes(surface, size) -> bool:
+@closes.register
+def _(surface: Sweep, size: float) -> tuple[bool, str]:
     """A sweep of a closed planar profile whose end sections are planar closes into a solid with caps."""
     prof = surface.profile
-    if not profile_closed(prof, size):
-        return False
-    lo, hi = prof.domain
-    t = np.linspace(lo, hi, 65)
-    s0, s1 = surface.domain[1]
-    ends = surface.grid(t, np.array([s0, s1]))
-    return planar(ends[:, 0], size) and planar(ends[:, 1], size)
+    if profile_closed(prof, size):
+        lo, hi = prof.domain
+        t = np.linspace(lo, hi, 65)
+        s0, s1 = surface.domain[1]
+        ends = surface.grid(t, np.array([s0, s1]))
+        if planar(ends[:, 0], size) and planar(ends[:, 1], size):
+            return True, ""
+    return False, "the swept profile is not closed (or its end sections are not planar)"
+
+
+def _path(surface):
+    """The path of a path sweep, else None."""
+    return surface.path if isinstance(surface, PathSweep) else None
 
 
 def check_path(surface, size):
-    path = getattr(surface, "path", None)
+    """Refuse a path of zero length and an empty sweep range, before the kernel."""
+    path = _path(surface)
     if path is not None:
         p = path.evaluate(np.linspace(*path.domain, 65))
         length = float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)))
@@ -79,35 +86,54 @@ def check_path(surface, size):
         raise ValueError(f"s_range: expected a sweep range of positive length, got ({s0}, {s1})")
 
 
-def translation(surface, make_solid: bool, size: float) -> Built:
+def translation(surface, make_solid: bool) -> Built:
+    """The prism of the exact profile edges along the sweep's vector: exact."""
     vec = np.asarray(surface.vector, dtype=np.float64)
     edges = []
-    for p in KC.pieces(surface.profile):
+    for p in curves.pieces(surface.profile):
         if p.kind == "bezier":
             # the same curve as a B-spline (identical poles): BRepAlgoAPI_Check aborts on a
             # prism of a Geom_BezierCurve edge, not on the B-spline one
-            spl = KC.polynomial_spline(surface.profile)
-            edges.append(K.edge(spl.geom(), p.u0, p.u1))
+            spl = curves.polynomial_spline(surface.profile)
+            edges.append(make.edge(spl.geom(), p.u0, p.u1))
         else:
             edges.append(p.edge())
     if make_solid:
-        base = K.planar_face(K.wire(edges))
+        base = make.planar_face(make.wire(edges))
     else:
-        base = edges[0] if len(edges) == 1 else K.wire(edges)
-    with K.kernel("BRepPrimAPI_MakePrism"):
-        shape = K.done(BRepPrimAPI_MakePrism(base, K.vec(vec), True), "BRepPrimAPI_MakePrism")
+        base = edges[0] if len(edges) == 1 else make.wire(edges)
+    with guard.kernel("BRepPrimAPI_MakePrism"):
+        shape = guard.done(BRepPrimAPI_MakePrism(base, convert.vec(vec), True), "BRepPrimAPI_MakePrism")
     if make_solid:
-        sol = K.first(shape, TopAbs_SOLID)
+        sol = topo.first(shape, "solid")
         if sol is None:
             raise KernelError("BRepPrimAPI_MakePrism", "extruding the closed profile gave no solid")
         shape = sol
-    return Built(shape, True, 0.0, "sweep-translation", None, size=size)
+    return Built(shape, True, 0.0, "sweep-translation", None)
+
+
+def _caps(geoms: list, bv: np.ndarray) -> list:
+    """The planar faces bounded by the sections s = bv[0] and s = bv[-1] of the fitted patches
+    ``geoms`` [(i, j, Geom_BSplineSurface)]."""
+    caps = []
+    for v, js in ((bv[0], 0), (bv[-1], len(bv) - 2)):
+        edges = []
+        for _, j, g in geoms:
+            if j == js:
+                with guard.kernel("Geom_BSplineSurface.VIso"):
+                    iso = g.VIso(float(v))
+                edges.append(make.edge(iso))
+        w = make.wire(edges)
+        with guard.kernel("BRepBuilderAPI_MakeFace (cap)"):
+            caps.append(guard.done(BRepBuilderAPI_MakeFace(w, True), "BRepBuilderAPI_MakeFace (cap)"))
+    return caps
 
 
 def fitted(surface, make_solid: bool, size: float, tol: float) -> Built:
+    """Fitted B-spline patches, one per smooth span of the profile and of the path (module docstring)."""
     prof = surface.profile
     bu = breakpoints(prof)
-    path = getattr(surface, "path", None)
+    path = _path(surface)
     bv = breakpoints(path) if path is not None else np.asarray(surface.domain[1], dtype=np.float64)
     lin = _is_linear_span(prof)
     if len(bu) == 2 and profile_closed(prof, size):
@@ -117,42 +143,33 @@ def fitted(surface, make_solid: bool, size: float, tol: float) -> Built:
     faces, geoms, devs, counts = [], [], [], []
     for i in range(len(bu) - 1):
         for j in range(len(bv) - 1):
-            f = F.fit_patch(surface, (bu[i], bu[i + 1]), (bv[j], bv[j + 1]),
-                            degree_u=1 if lin else 3, degree_v=3, tol=tol)
+            f = fit.fit_patch(surface, (bu[i], bu[i + 1]), (bv[j], bv[j + 1]),
+                              degree_u=1 if lin else 3, degree_v=3, tol=tol)
             geoms.append((i, j, f.geom))
-            faces.append(K.face_from_surface(f.geom, 1e-7))
+            faces.append(make.face_from_surface(f.geom, 1e-7))
             devs.append(f.deviation)
             counts.append(f.samples)
-    kind = {"helical": "sweep-helical", "path": "sweep-path"}.get(getattr(surface, "kind", ""), "sweep")
-    frame = getattr(surface, "frame", None)
+    kind = {"helical": "sweep-helical", "path": "sweep-path"}.get(surface.kind, "sweep")
+    frame = surface.frame if path is not None else None
     note = (f"{kind}{' (frame ' + frame + ')' if frame else ''}: B-spline interpolation of the analytic "
             f"surface at its own (t, s), {len(faces)} patch(es), samples {counts[0][0]} x {counts[0][1]} "
             f"(first patch), max parametric deviation {max(devs):.3g} <= tolerance {tol:.3g}")
     notes = [note]
     if len(faces) == 1 and not make_solid:
-        return Built(faces[0], False, float(tol), kind, identity_param, notes, size=size)
+        return Built(faces[0], False, float(tol), kind, identity_param, notes)
     if make_solid:
-        s0, s1 = bv[0], bv[-1]
-        for v, js in ((s0, 0), (s1, len(bv) - 2)):
-            edges = []
-            for i, j, g in geoms:
-                if j == js:
-                    with K.kernel("Geom_BSplineSurface.VIso"):
-                        iso = g.VIso(float(v))
-                    edges.append(K.edge(iso))
-            w = K.wire(edges)
-            with K.kernel("BRepBuilderAPI_MakeFace (cap)"):
-                cap = K.done(BRepBuilderAPI_MakeFace(w, True), "BRepBuilderAPI_MakeFace (cap)")
-            faces.append(cap)
+        faces += _caps(geoms, bv)
         notes.append("closed profile: capped with the planar end sections into a solid")
-    shell = K.sew(faces, max(10 * tol, 1e-7 * size))
+    shell = make.sew(faces, max(10 * tol, 1e-7 * size))
     if make_solid:
-        return Built(K.solid_from_shell(shell), False, float(tol), kind, None, notes, size=size)
-    return Built(shell, False, float(tol), kind, None, notes, size=size)
+        return Built(make.solid_from_shell(shell), False, float(tol), kind, None, notes)
+    return Built(shell, False, float(tol), kind, None, notes)
 
 
-def build(surface, make_solid: bool, size: float, tol: float) -> Built:
-    check_path(surface, size)
-    if getattr(surface, "kind", "") == "translation" and hasattr(surface, "vector"):
-        return translation(surface, make_solid, size)
-    return fitted(surface, make_solid, size, tol)
+@construction(Sweep)
+def build(surface, request: Request, make_solid: bool) -> Built:
+    """A prism for a translation sweep, else fitted patches (module docstring)."""
+    check_path(surface, request.size)
+    if surface.kind == "translation":
+        return translation(surface, make_solid)
+    return fitted(surface, make_solid, request.size, request.tolerance)

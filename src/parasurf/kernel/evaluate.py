@@ -1,78 +1,61 @@
-"""Bulk evaluation of OpenCascade face geometry in numpy, and fast foot-point projection.
-
-Private helper of :mod:`parasurf.check`; together with it, the only place outside
-``parasurf.brep`` that imports OCP.
+"""Bulk evaluation of OpenCascade face geometry in numpy.
 
 Why it exists: an OCP call from Python costs 0.5-5 µs (a projection on a B-spline surface
-much more), so a per-point loop cannot project 10,000 points in 50 ms. Here the face's own
+much more), so a per-point loop cannot evaluate 10,000 points in 50 ms. Here the face's own
 ``Geom_Surface`` is read once (its frame and radii, or its poles, knots and weights) and then
-evaluated in numpy for all points at once:
+evaluated in numpy for all points at once, with exact first and second derivatives:
 
 * elementary surfaces (plane, cylinder, cone, sphere, torus) with their exact formulas
   (those of ``ElSLib``), and the foot point in closed form;
 * B-spline and Bézier surfaces (rational too), surfaces of revolution and of linear extrusion
   whose basis curve is a line, circle, ellipse, parabola, hyperbola, B-spline or Bézier curve
-  (trimmed or not), with exact first and
-  second derivatives; the foot point by a damped Newton iteration on |S(U, V) - P|^2, seeded
-  by the caller's parameters or by the nearest point of a grid on the face (k-d tree).
+  (trimmed or not).
 
-What is verified by the kernel: :mod:`parasurf.check` re-evaluates every foot point with
-``GeomLProp_SLProps`` (point, normal, curvature) and measures the distance from the kernel's
-point, so distances are the kernel's; the numpy evaluation only chooses the parameters. A
-wrong numpy evaluation could therefore only make a distance too large (a point on the face that
-is not the nearest), never too small. Where the kernel's normal says the found point is not a
-true foot point, the check falls back to OCP's own unseeded projection.
+The readers are a registry by the adaptor's surface (and curve) type. :mod:`.project` finds
+foot points with these evaluators; :mod:`parasurf.check` re-evaluates every foot point with
+``GeomLProp_SLProps``, so a wrong numpy evaluation could only make a distance too large, never
+too small.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
-
 from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Curve2d
 from OCP.BRepTools import BRepTools
-from OCP.Bnd import Bnd_Box
-from OCP.BRepBndLib import BRepBndLib
+from OCP.Geom import Geom_RectangularTrimmedSurface
 from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
-from OCP.GeomAdaptor import GeomAdaptor_Surface, GeomAdaptor_Curve
-from OCP.TopAbs import TopAbs_FACE
-from OCP.TopExp import TopExp_Explorer
-from OCP.TopoDS import TopoDS
+from OCP.GeomAdaptor import GeomAdaptor_Curve, GeomAdaptor_Surface
+from OCP.GeomConvert import GeomConvert
 
-from ..analytic import basis as _basis
+from ..analytic import basis
+from . import convert, topo
+from .project import box_distance, project  # noqa: F401  # moved to kernel/project.py
 
-__all__: list[str] = []
+__all__ = ["FaceGeom", "face_geometry", "face_breaks", "face_integrals", "is_untrimmed"]
 
-_TWO_PI = 2.0 * np.pi
+faces_of = topo.faces  # moved to kernel/topo.py (faces)
+_xyz = convert.xyz     # moved to kernel/convert.py (xyz)
+
+#: how many derivative arrays an evaluator returns for nder = 0, 1, 2: S; S, S_U, S_V; and
+#: S_UU, S_UV, S_VV after them
+_COUNT = (1, 3, 6)
 
 
-def _xyz(v) -> np.ndarray:
-    return np.array([v.X(), v.Y(), v.Z()], dtype=float)
-
-
-def faces_of(shape) -> list:
-    """The TopoDS_Face objects of ``shape`` in exploration order."""
-    out = []
-    exp = TopExp_Explorer(shape, TopAbs_FACE)
-    while exp.More():
-        out.append(TopoDS.Face_s(exp.Current()))
-        exp.Next()
-    return out
+def _first(out: list, nder: int) -> list:
+    return out[: _COUNT[min(nder, 2)]]
 
 
 # ---------------------------------------------------------------------------
 # B-spline evaluation (poles, flat knots, weights) with derivatives
 # ---------------------------------------------------------------------------
-def _array1(arr) -> np.ndarray:
-    return np.array([arr.Value(i) for i in range(arr.Lower(), arr.Upper() + 1)], dtype=float)
-
-
 def _local(knots: np.ndarray, degree: int, t: np.ndarray, nder: int):
     n = knots.shape[0] - degree - 1
     t = np.clip(t, knots[degree], knots[n])
-    span = _basis.find_span(knots, degree, n, t)
-    return span, _basis.local_basis(knots, degree, t, span, nder)
+    span = basis.find_span(knots, degree, n, t)
+    return span, basis.local_basis(knots, degree, t, span, nder)
 
 
 class _BSplineCurveEval:
@@ -83,9 +66,9 @@ class _BSplineCurveEval:
         if c.IsPeriodic():
             c.SetNotPeriodic()
         self.degree = c.Degree()
-        self.knots = _array1(c.KnotSequence())
+        self.knots = convert.values(c.KnotSequence())
         n = c.NbPoles()
-        self.poles = np.array([_xyz(c.Pole(i)) for i in range(1, n + 1)])
+        self.poles = np.array([convert.xyz(c.Pole(i)) for i in range(1, n + 1)])
         self.weights = np.array([c.Weight(i) for i in range(1, n + 1)]) if c.IsRational() else None
 
     def __call__(self, t: np.ndarray, nder: int = 2) -> list[np.ndarray]:
@@ -124,7 +107,6 @@ class _BSplineSurfaceEval:
             self.du, self.dv = s.UDegree(), s.VDegree()
             self.ku = np.r_[np.zeros(self.du + 1), np.ones(self.du + 1)]
             self.kv = np.r_[np.zeros(self.dv + 1), np.ones(self.dv + 1)]
-            rational = s.IsURational() or s.IsVRational()
         else:
             s = surf.Copy()
             if s.IsUPeriodic():
@@ -132,11 +114,11 @@ class _BSplineSurfaceEval:
             if s.IsVPeriodic():
                 s.SetVNotPeriodic()
             self.du, self.dv = s.UDegree(), s.VDegree()
-            self.ku = _array1(s.UKnotSequence())
-            self.kv = _array1(s.VKnotSequence())
-            rational = s.IsURational() or s.IsVRational()
+            self.ku = convert.values(s.UKnotSequence())
+            self.kv = convert.values(s.VKnotSequence())
+        rational = s.IsURational() or s.IsVRational()
         nu, nv = s.NbUPoles(), s.NbVPoles()
-        self.poles = np.array([[_xyz(s.Pole(i, j)) for j in range(1, nv + 1)] for i in range(1, nu + 1)])
+        self.poles = np.array([[convert.xyz(s.Pole(i, j)) for j in range(1, nv + 1)] for i in range(1, nu + 1)])
         if rational:
             self.weights = np.array([[s.Weight(i, j) for j in range(1, nv + 1)] for i in range(1, nu + 1)])
             self.hom = np.concatenate([self.poles * self.weights[..., None], self.weights[..., None]], axis=-1)
@@ -144,13 +126,18 @@ class _BSplineSurfaceEval:
             self.weights = None
             self.hom = self.poles
 
+    @property
+    def breaks(self) -> tuple[list[float], list[float]]:
+        """The knots in U and V (panel edges for quadrature)."""
+        return list(self.ku), list(self.kv)
+
     def __call__(self, U: np.ndarray, V: np.ndarray, nder: int = 2):
         su, bu = _local(self.ku, self.du, U, nder)
         sv, bv = _local(self.kv, self.dv, V, nder)
         iu = su[:, None] - self.du + np.arange(self.du + 1)
         iv = sv[:, None] - self.dv + np.arange(self.dv + 1)
         net = self.hom[iu[:, :, None], iv[:, None, :]]            # (N, p+1, q+1, c)
-        orders = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)][: (1 if nder == 0 else 3 if nder == 1 else 6)]
+        orders = _first([(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)], nder)
         # contract v first, once per v-derivative order, then u (two 2-operand contractions are
         # much faster than one 3-operand einsum)
         tv = {b: np.matmul(bv[b][:, None, None, :], net)[:, :, 0, :] for b in sorted({o[1] for o in orders})}
@@ -179,55 +166,87 @@ def _rational_surface(h: dict, orders) -> list[np.ndarray]:
 # ---------------------------------------------------------------------------
 # curves (basis curves of revolution / extrusion surfaces)
 # ---------------------------------------------------------------------------
-def _curve_eval(curve) -> Callable | None:
-    """A numpy evaluator t -> [C, C', C''] of a Geom_Curve, or None when unsupported."""
+@dataclass(frozen=True)
+class _CurveEval:
+    """A numpy evaluator ``t (N,), nder -> [C, C', C'']`` (each (N, 3)) and the curve's knots."""
+
+    evaluate: Callable
+    knots: tuple[float, ...] = ()
+
+
+def _line(ad) -> _CurveEval:
+    lin = ad.Line()
+    o, d = convert.xyz(lin.Location()), convert.xyz(lin.Direction())
+    return _CurveEval(lambda t, nder=2: [o + t[:, None] * d, np.broadcast_to(d, (t.shape[0], 3)),
+                                         np.zeros((t.shape[0], 3))])
+
+
+def _ellipse(radii, pos) -> _CurveEval:
+    r1, r2 = radii
+    o, x, y = convert.xyz(pos.Location()), convert.xyz(pos.XDirection()), convert.xyz(pos.YDirection())
+
+    def ell(t, nder=2):
+        ct, st = np.cos(t)[:, None], np.sin(t)[:, None]
+        return [o + r1 * ct * x + r2 * st * y, -r1 * st * x + r2 * ct * y, -r1 * ct * x - r2 * st * y]
+    return _CurveEval(ell)
+
+
+def _circle_curve(ad) -> _CurveEval:
+    c = ad.Circle()
+    return _ellipse((c.Radius(), c.Radius()), c.Position())
+
+
+def _ellipse_curve(ad) -> _CurveEval:
+    c = ad.Ellipse()
+    return _ellipse((c.MajorRadius(), c.MinorRadius()), c.Position())
+
+
+def _parabola(ad) -> _CurveEval:
+    c = ad.Parabola()
+    pos, f = c.Position(), c.Focal()
+    o, x, y = convert.xyz(pos.Location()), convert.xyz(pos.XDirection()), convert.xyz(pos.YDirection())
+
+    def parab(t, nder=2):
+        # ElCLib: P = O + t^2 / (4 f) X + t Y
+        tt = t[:, None]
+        return [o + tt * tt / (4 * f) * x + tt * y, tt / (2 * f) * x + y,
+                np.broadcast_to(x / (2 * f), (t.shape[0], 3))]
+    return _CurveEval(parab)
+
+
+def _hyperbola(ad) -> _CurveEval:
+    c = ad.Hyperbola()
+    pos, r1, r2 = c.Position(), c.MajorRadius(), c.MinorRadius()
+    o, x, y = convert.xyz(pos.Location()), convert.xyz(pos.XDirection()), convert.xyz(pos.YDirection())
+
+    def hyp(t, nder=2):
+        # ElCLib: P = O + R1 cosh t X + R2 sinh t Y
+        ch, sh = np.cosh(t)[:, None], np.sinh(t)[:, None]
+        return [o + r1 * ch * x + r2 * sh * y, r1 * sh * x + r2 * ch * y, r1 * ch * x + r2 * sh * y]
+    return _CurveEval(hyp)
+
+
+def _spline_curve(curve) -> _CurveEval:
+    ev = _BSplineCurveEval(curve)
+    return _CurveEval(ev, tuple(ev.knots))
+
+
+_CURVES: dict = {
+    GeomAbs_CurveType.GeomAbs_Line: _line,
+    GeomAbs_CurveType.GeomAbs_Circle: _circle_curve,
+    GeomAbs_CurveType.GeomAbs_Ellipse: _ellipse_curve,
+    GeomAbs_CurveType.GeomAbs_Parabola: _parabola,
+    GeomAbs_CurveType.GeomAbs_Hyperbola: _hyperbola,
+    GeomAbs_CurveType.GeomAbs_BSplineCurve: lambda ad: _spline_curve(ad.BSpline()),
+    GeomAbs_CurveType.GeomAbs_BezierCurve: lambda ad: _spline_curve(GeomConvert.CurveToBSplineCurve_s(ad.Bezier())),
+}
+
+
+def _curve_eval(curve) -> _CurveEval | None:
+    """The numpy evaluator of a Geom_Curve, or None when its type is not supported."""
     ad = GeomAdaptor_Curve(curve)
-    kind = ad.GetType()
-    if kind == GeomAbs_CurveType.GeomAbs_Line:
-        lin = ad.Line()
-        o, d = _xyz(lin.Location()), _xyz(lin.Direction())
-        return lambda t, nder=2: [o + t[:, None] * d, np.broadcast_to(d, (t.shape[0], 3)), np.zeros((t.shape[0], 3))]
-    if kind in (GeomAbs_CurveType.GeomAbs_Circle, GeomAbs_CurveType.GeomAbs_Ellipse):
-        if kind == GeomAbs_CurveType.GeomAbs_Circle:
-            c = ad.Circle()
-            r1 = r2 = c.Radius()
-        else:
-            c = ad.Ellipse()
-            r1, r2 = c.MajorRadius(), c.MinorRadius()
-        pos = c.Position()
-        o, x, y = _xyz(pos.Location()), _xyz(pos.XDirection()), _xyz(pos.YDirection())
-
-        def ell(t, nder=2):
-            ct, st = np.cos(t)[:, None], np.sin(t)[:, None]
-            return [o + r1 * ct * x + r2 * st * y, -r1 * st * x + r2 * ct * y, -r1 * ct * x - r2 * st * y]
-        return ell
-    if kind == GeomAbs_CurveType.GeomAbs_Parabola:
-        c = ad.Parabola()
-        pos, f = c.Position(), c.Focal()
-        o, x, y = _xyz(pos.Location()), _xyz(pos.XDirection()), _xyz(pos.YDirection())
-
-        def parab(t, nder=2):
-            # ElCLib: P = O + t^2 / (4 f) X + t Y
-            tt = t[:, None]
-            return [o + tt * tt / (4 * f) * x + tt * y, tt / (2 * f) * x + y,
-                    np.broadcast_to(x / (2 * f), (t.shape[0], 3))]
-        return parab
-    if kind == GeomAbs_CurveType.GeomAbs_Hyperbola:
-        c = ad.Hyperbola()
-        pos, r1, r2 = c.Position(), c.MajorRadius(), c.MinorRadius()
-        o, x, y = _xyz(pos.Location()), _xyz(pos.XDirection()), _xyz(pos.YDirection())
-
-        def hyp(t, nder=2):
-            # ElCLib: P = O + R1 cosh t X + R2 sinh t Y
-            ch, sh = np.cosh(t)[:, None], np.sinh(t)[:, None]
-            return [o + r1 * ch * x + r2 * sh * y, r1 * sh * x + r2 * ch * y, r1 * ch * x + r2 * sh * y]
-        return hyp
-    if kind == GeomAbs_CurveType.GeomAbs_BSplineCurve:
-        return _BSplineCurveEval(ad.BSpline())
-    if kind == GeomAbs_CurveType.GeomAbs_BezierCurve:
-        from OCP.GeomConvert import GeomConvert
-        return _BSplineCurveEval(GeomConvert.CurveToBSplineCurve_s(ad.Bezier()))
-    return None
+    reader = _CURVES.get(ad.GetType())
+    return None if reader is None else reader(ad)
 
 
 # ---------------------------------------------------------------------------
@@ -255,6 +274,8 @@ class FaceGeom:
         (U, V, nder) -> [S, S_U, S_V, S_UU, S_UV, S_VV] (first 1, 3 or 6 entries), each (N, 3).
     foot : callable or None
         Closed-form foot-point parameters P (N, 3) -> (U, V) for elementary surfaces.
+    breaks : (list of float, list of float)
+        The geometry's knots in U and V (all of them, inside the face or not).
     """
 
     face: object
@@ -266,11 +287,23 @@ class FaceGeom:
     box: np.ndarray
     evaluate: Callable | None = None
     foot: Callable | None = None
+    breaks: tuple[list, list] = ([], [])
     _grid: tuple | None = field(default=None, repr=False)
+    _integrals: tuple | None = field(default=None, repr=False)
+
+
+@dataclass(frozen=True)
+class _Reading:
+    """What a surface reader gives: the evaluator, the closed-form foot (elementary only), knots."""
+
+    evaluate: Callable | None
+    foot: Callable | None = None
+    breaks: tuple[list, list] = ([], [])
 
 
 def _frame(pos):
-    return _xyz(pos.Location()), _xyz(pos.XDirection()), _xyz(pos.YDirection()), _xyz(pos.Direction())
+    return (convert.xyz(pos.Location()), convert.xyz(pos.XDirection()), convert.xyz(pos.YDirection()),
+            convert.xyz(pos.Direction()))
 
 
 def _local_coords(P, o, x, y, z):
@@ -278,170 +311,195 @@ def _local_coords(P, o, x, y, z):
     return d @ x, d @ y, d @ z
 
 
-def _elementary(ad, kind):
-    """Exact formulas (ElSLib) and closed-form foot points for elementary surfaces."""
-    zeros = lambda n: np.zeros((n, 3))
-    if kind == "plane":
-        o, x, y, z = _frame(ad.Plane().Position())
+def _zeros(n: int) -> np.ndarray:
+    return np.zeros((n, 3))
 
-        def ev(U, V, nder=2):
-            n = U.shape[0]
-            out = [o + U[:, None] * x + V[:, None] * y, np.broadcast_to(x, (n, 3)), np.broadcast_to(y, (n, 3))]
-            return (out + [zeros(n)] * 3)[: (1, 3, 6)[min(nder, 2)]]
 
-        def foot(P):
-            a, b, _ = _local_coords(P, o, x, y, z)
-            return a, b
-        return ev, foot
-    if kind == "cylinder":
-        g = ad.Cylinder()
-        o, x, y, z = _frame(g.Position())
-        R = g.Radius()
+def _plane(ad, surf) -> _Reading:
+    """ElSLib: P = O + U X + V Y; the foot is the point's (x, y)."""
+    o, x, y, z = _frame(ad.Plane().Position())
 
-        def ev(U, V, nder=2):
-            c, s = np.cos(U)[:, None], np.sin(U)[:, None]
-            e, de = c * x + s * y, -s * x + c * y
-            n = U.shape[0]
-            out = [o + R * e + V[:, None] * z, R * de, np.broadcast_to(z, (n, 3)), -R * e, zeros(n), zeros(n)]
-            return out[: (1, 3, 6)[min(nder, 2)]]
+    def ev(U, V, nder=2):
+        n = U.shape[0]
+        out = [o + U[:, None] * x + V[:, None] * y, np.broadcast_to(x, (n, 3)), np.broadcast_to(y, (n, 3))]
+        return _first(out + [_zeros(n)] * 3, nder)
 
-        def foot(P):
-            a, b, h = _local_coords(P, o, x, y, z)
-            return np.arctan2(b, a), h
-        return ev, foot
-    if kind == "cone":
-        g = ad.Cone()
-        o, x, y, z = _frame(g.Position())
-        R, al = g.RefRadius(), g.SemiAngle()
-        sa, ca = np.sin(al), np.cos(al)
+    def foot(P):
+        a, b, _ = _local_coords(P, o, x, y, z)
+        return a, b
+    return _Reading(ev, foot)
 
-        def ev(U, V, nder=2):
-            c, s = np.cos(U)[:, None], np.sin(U)[:, None]
-            e, de = c * x + s * y, -s * x + c * y
-            r = (R + V * sa)[:, None]
-            n = U.shape[0]
-            out = [o + r * e + (V * ca)[:, None] * z, r * de, sa * e + ca * z, -r * e, sa * de, zeros(n)]
-            return out[: (1, 3, 6)[min(nder, 2)]]
 
-        def foot(P):
-            a, b, h = _local_coords(P, o, x, y, z)
-            rho = np.hypot(a, b)
-            return np.arctan2(b, a), (rho - R) * sa + h * ca
-        return ev, foot
-    if kind == "sphere":
-        g = ad.Sphere()
-        o, x, y, z = _frame(g.Position())
-        R = g.Radius()
+def _cylinder(ad, surf) -> _Reading:
+    """ElSLib: P = O + R (cos U X + sin U Y) + V Z."""
+    g = ad.Cylinder()
+    o, x, y, z = _frame(g.Position())
+    R = g.Radius()
 
-        def ev(U, V, nder=2):
-            cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
-            cv, sv = np.cos(V)[:, None], np.sin(V)[:, None]
-            e, de = cu * x + su * y, -su * x + cu * y
-            out = [o + R * cv * e + R * sv * z, R * cv * de, -R * sv * e + R * cv * z,
-                   -R * cv * e, -R * sv * de, -R * cv * e - R * sv * z]
-            return out[: (1, 3, 6)[min(nder, 2)]]
+    def ev(U, V, nder=2):
+        c, s = np.cos(U)[:, None], np.sin(U)[:, None]
+        e, de = c * x + s * y, -s * x + c * y
+        n = U.shape[0]
+        return _first([o + R * e + V[:, None] * z, R * de, np.broadcast_to(z, (n, 3)), -R * e, _zeros(n),
+                       _zeros(n)], nder)
 
-        def foot(P):
-            a, b, h = _local_coords(P, o, x, y, z)
-            return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b))
-        return ev, foot
-    if kind == "torus":
-        g = ad.Torus()
-        o, x, y, z = _frame(g.Position())
-        R, r = g.MajorRadius(), g.MinorRadius()
+    def foot(P):
+        a, b, h = _local_coords(P, o, x, y, z)
+        return np.arctan2(b, a), h
+    return _Reading(ev, foot)
 
-        def ev(U, V, nder=2):
-            cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
-            cv, sv = np.cos(V)[:, None], np.sin(V)[:, None]
-            e, de = cu * x + su * y, -su * x + cu * y
-            rr = R + r * cv
-            out = [o + rr * e + r * sv * z, rr * de, -r * sv * e + r * cv * z,
-                   -rr * e, -r * sv * de, -r * cv * e - r * sv * z]
-            return out[: (1, 3, 6)[min(nder, 2)]]
 
-        def foot(P):
-            a, b, h = _local_coords(P, o, x, y, z)
-            return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b) - R)
-        return ev, foot
-    raise AssertionError(kind)
+def _cone(ad, surf) -> _Reading:
+    """ElSLib: P = O + (R + V sin a) (cos U X + sin U Y) + V cos a Z (a the semi-angle)."""
+    g = ad.Cone()
+    o, x, y, z = _frame(g.Position())
+    R, al = g.RefRadius(), g.SemiAngle()
+    sa, ca = np.sin(al), np.cos(al)
+
+    def ev(U, V, nder=2):
+        c, s = np.cos(U)[:, None], np.sin(U)[:, None]
+        e, de = c * x + s * y, -s * x + c * y
+        r = (R + V * sa)[:, None]
+        n = U.shape[0]
+        return _first([o + r * e + (V * ca)[:, None] * z, r * de, sa * e + ca * z, -r * e, sa * de, _zeros(n)],
+                      nder)
+
+    def foot(P):
+        a, b, h = _local_coords(P, o, x, y, z)
+        rho = np.hypot(a, b)
+        return np.arctan2(b, a), (rho - R) * sa + h * ca
+    return _Reading(ev, foot)
+
+
+def _sphere(ad, surf) -> _Reading:
+    """ElSLib: P = O + R cos V (cos U X + sin U Y) + R sin V Z."""
+    g = ad.Sphere()
+    o, x, y, z = _frame(g.Position())
+    R = g.Radius()
+
+    def ev(U, V, nder=2):
+        cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
+        cv, sv = np.cos(V)[:, None], np.sin(V)[:, None]
+        e, de = cu * x + su * y, -su * x + cu * y
+        return _first([o + R * cv * e + R * sv * z, R * cv * de, -R * sv * e + R * cv * z,
+                       -R * cv * e, -R * sv * de, -R * cv * e - R * sv * z], nder)
+
+    def foot(P):
+        a, b, h = _local_coords(P, o, x, y, z)
+        return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b))
+    return _Reading(ev, foot)
+
+
+def _torus(ad, surf) -> _Reading:
+    """ElSLib: P = O + (R + r cos V) (cos U X + sin U Y) + r sin V Z."""
+    g = ad.Torus()
+    o, x, y, z = _frame(g.Position())
+    R, r = g.MajorRadius(), g.MinorRadius()
+
+    def ev(U, V, nder=2):
+        cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
+        cv, sv = np.cos(V)[:, None], np.sin(V)[:, None]
+        e, de = cu * x + su * y, -su * x + cu * y
+        rr = R + r * cv
+        return _first([o + rr * e + r * sv * z, rr * de, -r * sv * e + r * cv * z,
+                       -rr * e, -r * sv * de, -r * cv * e - r * sv * z], nder)
+
+    def foot(P):
+        a, b, h = _local_coords(P, o, x, y, z)
+        return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b) - R)
+    return _Reading(ev, foot)
 
 
 def _unwrap(surf):
     """The basis surface under any Geom_RectangularTrimmedSurface wrappers."""
-    while type(surf).__name__ == "Geom_RectangularTrimmedSurface":
+    while isinstance(surf, Geom_RectangularTrimmedSurface):
         surf = surf.BasisSurface()
     return surf
 
 
-def _revolution_eval(surf):
-    surf = _unwrap(surf)
-    axis = surf.Axis()
-    A, d = _xyz(axis.Location()), _xyz(axis.Direction())
-    cev = _curve_eval(surf.BasisCurve())
-    if cev is None:
-        return None
-
-    # an orthonormal frame (d, e1, e2) with d x e1 = e2: rotating by U about d maps
-    # a d + b1 e1 + b2 e2 to a d + (b1 cos U - b2 sin U) e1 + (b1 sin U + b2 cos U) e2
+def _rotation_frame(d: np.ndarray) -> np.ndarray:
+    """An orthonormal frame (3, 3) (d, e1, e2) with d x e1 = e2: rotating by U about d maps
+    a d + b1 e1 + b2 e2 to a d + (b1 cos U - b2 sin U) e1 + (b1 sin U + b2 cos U) e2."""
     e1 = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(d, e1)
-    F = np.array([d, e1, e2])
+    return np.array([d, e1, np.cross(d, e1)])
 
-    def rot(v, cu, su, k=0):
-        # k-th U derivative of the rotated vectors v (N, 3); the axial part only for k = 0
-        a, b1, b2 = (v @ F.T).T
-        c, s_ = cu[:, 0], su[:, 0]
-        if k == 0:
-            x, y, ax = b1 * c - b2 * s_, b1 * s_ + b2 * c, a
-        elif k == 1:
-            x, y, ax = -b1 * s_ - b2 * c, b1 * c - b2 * s_, 0.0 * a
-        else:
-            x, y, ax = -b1 * c + b2 * s_, -b1 * s_ - b2 * c, 0.0 * a
-        return np.stack([ax, x, y], axis=1) @ F
+
+def _rotated(F: np.ndarray, v: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
+    """k-th U derivative of the vectors v (N, 3) rotated by U about F[0]; the axial part only for k = 0."""
+    a, b1, b2 = (v @ F.T).T
+    c, s_ = cu[:, 0], su[:, 0]
+    if k == 0:
+        x, y, ax = b1 * c - b2 * s_, b1 * s_ + b2 * c, a
+    elif k == 1:
+        x, y, ax = -b1 * s_ - b2 * c, b1 * c - b2 * s_, 0.0 * a
+    else:
+        x, y, ax = -b1 * c + b2 * s_, -b1 * s_ - b2 * c, 0.0 * a
+    return np.stack([ax, x, y], axis=1) @ F
+
+
+def _revolution(ad, surf) -> _Reading:
+    """S(U, V) = A + rotation by U about the axis of (C(V) - A)."""
+    surf = _unwrap(surf)
+    axis = surf.Axis()
+    A, F = convert.xyz(axis.Location()), _rotation_frame(convert.xyz(axis.Direction()))
+    curve = _curve_eval(surf.BasisCurve())
+    if curve is None:
+        return _Reading(None)
+    cev = curve.evaluate
 
     def ev(U, V, nder=2):
         C = cev(V, min(nder, 2))
         c = C[0] - A
         cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
-        S = A + rot(c, cu, su)
+        S = A + _rotated(F, c, cu, su)
         if nder == 0:
             return [S]
         if nder == 1:
-            return [S, rot(c, cu, su, 1), rot(C[1], cu, su)]
-        return [S, rot(c, cu, su, 1), rot(C[1], cu, su),
-                rot(c, cu, su, 2), rot(C[1], cu, su, 1), rot(C[2], cu, su)]
-    ev.breaks = ([], list(getattr(cev, "knots", [])))
-    return ev
+            return [S, _rotated(F, c, cu, su, 1), _rotated(F, C[1], cu, su)]
+        return [S, _rotated(F, c, cu, su, 1), _rotated(F, C[1], cu, su),
+                _rotated(F, c, cu, su, 2), _rotated(F, C[1], cu, su, 1), _rotated(F, C[2], cu, su)]
+    return _Reading(ev, breaks=([], list(curve.knots)))
 
 
-def _extrusion_eval(surf):
+def _extrusion(ad, surf) -> _Reading:
+    """S(U, V) = C(U) + V D."""
     surf = _unwrap(surf)
-    D = _xyz(surf.Direction())
-    cev = _curve_eval(surf.BasisCurve())
-    if cev is None:
-        return None
+    D = convert.xyz(surf.Direction())
+    curve = _curve_eval(surf.BasisCurve())
+    if curve is None:
+        return _Reading(None)
+    cev = curve.evaluate
 
     def ev(U, V, nder=2):
         C = cev(U, min(nder, 2))
         C = C + [np.zeros((U.shape[0], 3))] * (3 - len(C))
         n = U.shape[0]
-        out = [C[0] + V[:, None] * D, C[1], np.broadcast_to(D, (n, 3)), C[2], np.zeros((n, 3)), np.zeros((n, 3))]
-        return out[: (1, 3, 6)[min(nder, 2)]]
-    ev.breaks = (list(getattr(cev, "knots", [])), [])
-    return ev
+        return _first([C[0] + V[:, None] * D, C[1], np.broadcast_to(D, (n, 3)), C[2], _zeros(n), _zeros(n)], nder)
+    return _Reading(ev, breaks=(list(curve.knots), []))
 
 
-_KINDS = {
-    GeomAbs_SurfaceType.GeomAbs_Plane: "plane",
-    GeomAbs_SurfaceType.GeomAbs_Cylinder: "cylinder",
-    GeomAbs_SurfaceType.GeomAbs_Cone: "cone",
-    GeomAbs_SurfaceType.GeomAbs_Sphere: "sphere",
-    GeomAbs_SurfaceType.GeomAbs_Torus: "torus",
-    GeomAbs_SurfaceType.GeomAbs_BSplineSurface: "bspline",
-    GeomAbs_SurfaceType.GeomAbs_BezierSurface: "bezier",
-    GeomAbs_SurfaceType.GeomAbs_SurfaceOfRevolution: "revolution",
-    GeomAbs_SurfaceType.GeomAbs_SurfaceOfExtrusion: "extrusion",
+def _bspline(ad, surf) -> _Reading:
+    ev = _BSplineSurfaceEval(ad.BSpline())
+    return _Reading(ev, breaks=ev.breaks)
+
+
+def _bezier(ad, surf) -> _Reading:
+    ev = _BSplineSurfaceEval(ad.Bezier(), bezier=True)
+    return _Reading(ev, breaks=ev.breaks)
+
+
+#: surface type -> (kind name, reader)
+_SURFACES: dict = {
+    GeomAbs_SurfaceType.GeomAbs_Plane: ("plane", _plane),
+    GeomAbs_SurfaceType.GeomAbs_Cylinder: ("cylinder", _cylinder),
+    GeomAbs_SurfaceType.GeomAbs_Cone: ("cone", _cone),
+    GeomAbs_SurfaceType.GeomAbs_Sphere: ("sphere", _sphere),
+    GeomAbs_SurfaceType.GeomAbs_Torus: ("torus", _torus),
+    GeomAbs_SurfaceType.GeomAbs_BSplineSurface: ("bspline", _bspline),
+    GeomAbs_SurfaceType.GeomAbs_BezierSurface: ("bezier", _bezier),
+    GeomAbs_SurfaceType.GeomAbs_SurfaceOfRevolution: ("revolution", _revolution),
+    GeomAbs_SurfaceType.GeomAbs_SurfaceOfExtrusion: ("extrusion", _extrusion),
 }
 
 
@@ -449,183 +507,22 @@ def face_geometry(face) -> FaceGeom:
     """Read ``face`` once for bulk numpy evaluation (see :class:`FaceGeom`)."""
     surf = BRep_Tool.Surface_s(face)
     ad = GeomAdaptor_Surface(surf)
-    kind = _KINDS.get(ad.GetType(), str(ad.GetType()).split(".")[-1])
+    kind, reader = _SURFACES.get(ad.GetType(), (str(ad.GetType()).split(".")[-1], None))
     bounds = np.array(BRepTools.UVBounds_s(face), dtype=float)
     periodic = (bool(surf.IsUPeriodic()), bool(surf.IsVPeriodic()))
     periods = (surf.UPeriod() if periodic[0] else 0.0, surf.VPeriod() if periodic[1] else 0.0)
-    box = Bnd_Box()
-    BRepBndLib.AddOptimal_s(face, box, False, False)
-    xmin, ymin, zmin, xmax, ymax, zmax = box.Get()
-    fg = FaceGeom(face, surf, kind, bounds, periodic, periods,
-                  np.array([[xmin, ymin, zmin], [xmax, ymax, zmax]]))
+    box = topo.bbox(face)
+    if box is None:  # no finite box: never skip the face on its box
+        box = np.array([[-np.inf] * 3, [np.inf] * 3])
+    fg = FaceGeom(face, surf, kind, bounds, periodic, periods, box)
+    if reader is None:
+        return fg
     try:
-        if kind in ("plane", "cylinder", "cone", "sphere", "torus"):
-            fg.evaluate, fg.foot = _elementary(ad, kind)
-        elif kind == "bspline":
-            fg.evaluate = _BSplineSurfaceEval(ad.BSpline())
-        elif kind == "bezier":
-            fg.evaluate = _BSplineSurfaceEval(ad.Bezier(), bezier=True)
-        elif kind == "revolution":
-            fg.evaluate = _revolution_eval(surf)
-        elif kind == "extrusion":
-            fg.evaluate = _extrusion_eval(surf)
+        reading = reader(ad, surf)
     except Exception:  # noqa: BLE001 - unsupported geometry falls back to the kernel's projection
-        fg.evaluate, fg.foot = None, None
+        return fg
+    fg.evaluate, fg.foot, fg.breaks = reading.evaluate, reading.foot, reading.breaks
     return fg
-
-
-# ---------------------------------------------------------------------------
-# projection
-# ---------------------------------------------------------------------------
-def box_distance(P: np.ndarray, box: np.ndarray) -> np.ndarray:
-    """Distance from points (N, 3) to an axis-aligned box (2, 3); 0 inside."""
-    d = np.maximum(np.maximum(box[0] - P, P - box[1]), 0.0)
-    return np.linalg.norm(d, axis=-1)
-
-
-def _wrap_clip(fg: FaceGeom, U: np.ndarray, V: np.ndarray):
-    """Bring parameters into the face's UV rectangle: wrap periodic ones, clip the rest.
-
-    Returns U, V and a boolean mask of points that had to be clipped (foot outside the face).
-    """
-    umin, umax, vmin, vmax = fg.bounds
-    out = []
-    clipped = np.zeros(U.shape, dtype=bool)
-    for x, lo, hi, per, T in ((U, umin, umax, fg.periodic[0], fg.periods[0]),
-                              (V, vmin, vmax, fg.periodic[1], fg.periods[1])):
-        eps = 1e-12 * max(1.0, abs(lo), abs(hi))
-        if per and T > 0:
-            x = lo + np.mod(x - lo, T)
-            # a value just below lo wraps to lo + T; bring it back when that is outside the face
-            x = np.where((x > hi + eps) & (lo + T - x < x - hi), x - T, x)
-        c = np.clip(x, lo, hi)
-        clipped |= np.abs(c - x) > eps * 10
-        out.append(c)
-    return out[0], out[1], clipped
-
-
-def _face_grid(fg: FaceGeom, n: int = 65):
-    if fg._grid is None:
-        from scipy.spatial import cKDTree
-        umin, umax, vmin, vmax = fg.bounds
-        us, vs = np.linspace(umin, umax, n), np.linspace(vmin, vmax, n)
-        UU, VV = np.meshgrid(us, vs, indexing="ij")
-        pts = fg.evaluate(UU.ravel(), VV.ravel(), 0)[0]
-        fg._grid = (cKDTree(pts), UU.ravel(), VV.ravel())
-    return fg._grid
-
-
-def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | None, size: float,
-            max_iter: int = 30):
-    """Foot-point parameters of points ``P`` (N, 3) on face ``fg`` (numpy only).
-
-    Returns
-    -------
-    U, V : (N,) float
-    dist : (N,) float
-        |P - S(U, V)| with the numpy evaluation.
-    clipped : (N,) bool
-        The unconstrained foot lies outside the face's UV rectangle (the point returned is on
-        the face boundary, so ``dist`` is an upper bound of the distance to the face).
-    converged : (N,) bool
-        Newton converged (always True for closed-form feet).
-    """
-    n = P.shape[0]
-    if fg.foot is not None:
-        U, V = fg.foot(P)
-        U, V, clipped = _wrap_clip(fg, U, V)
-        S = fg.evaluate(U, V, 0)[0]
-        return U, V, np.linalg.norm(P - S, axis=-1), clipped, np.ones(n, dtype=bool)
-    if seeds is not None:
-        U, V, _ = _wrap_clip(fg, np.asarray(seeds[0], float), np.asarray(seeds[1], float))
-        U, V = U.copy(), V.copy()
-        grid_pending = True           # decided after the first iteration, from its residuals
-    else:
-        tree, gu, gv = _face_grid(fg)
-        _, idx = tree.query(P)
-        U, V = gu[idx].copy(), gv[idx].copy()
-        grid_pending = False
-    converged = np.zeros(n, dtype=bool)
-    S_final = np.empty((n, 3))
-    active = np.arange(n)
-    # Newton converges quadratically: after a step of length delta the error left is about
-    # kappa delta^2 (kappa ~ 10 / size for a reasonable patch), so delta <= 1e-9 size leaves
-    # ~1e-17 size -- the kernel's foot-point test in cross_check re-verifies every point.
-    step_tol = 1e-9 * max(size, 1e-300)
-    for _ in range(max_iter):
-        if active.size == 0:
-            break
-        u, v, p = U[active], V[active], P[active]
-        S, Su, Sv, Suu, Suv, Svv = fg.evaluate(u, v, 2)
-        r = S - p
-        if grid_pending:
-            # seeds farther than 1e-6 of the size from their point also try the grid
-            grid_pending = False
-            d_seed = np.linalg.norm(r, axis=-1)
-            doubt = np.nonzero(~(d_seed <= 1e-6 * size))[0]
-            if doubt.size:
-                tree, gu, gv = _face_grid(fg)
-                _, idx = tree.query(p[doubt])
-                ug, vg = gu[idx], gv[idx]
-                d_grid = np.linalg.norm(fg.evaluate(ug, vg, 0)[0] - p[doubt], axis=-1)
-                better = doubt[d_grid < d_seed[doubt]]
-                if better.size:
-                    # restart those from the grid point (their Newton step at the seed is dropped)
-                    U[active[better]], V[active[better]] = gu[idx][d_grid < d_seed[doubt]], gv[idx][d_grid < d_seed[doubt]]
-                    keep = np.ones(active.size, dtype=bool)
-                    keep[better] = False
-                    restart = active[better]
-                    active, u, v, p = active[keep], u[keep], v[keep], p[keep]
-                    S, Su, Sv, Suu, Suv, Svv, r = (x[keep] for x in (S, Su, Sv, Suu, Suv, Svv, r))
-                else:
-                    restart = np.empty(0, dtype=int)
-            else:
-                restart = np.empty(0, dtype=int)
-        else:
-            restart = np.empty(0, dtype=int)
-        gu_, gv_ = np.einsum("ij,ij->i", Su, r), np.einsum("ij,ij->i", Sv, r)
-        guu, guv, gvv = (np.einsum("ij,ij->i", Su, Su), np.einsum("ij,ij->i", Su, Sv),
-                         np.einsum("ij,ij->i", Sv, Sv))
-        a = guu + np.einsum("ij,ij->i", r, Suu)
-        b = guv + np.einsum("ij,ij->i", r, Suv)
-        c = gvv + np.einsum("ij,ij->i", r, Svv)
-        det = a * c - b * b
-        # Gauss-Newton where the full Hessian is not positive definite (far from the foot)
-        bad = (det <= 0) | (a <= 0)
-        a, b, c = np.where(bad, guu, a), np.where(bad, guv, b), np.where(bad, gvv, c)
-        lam = 1e-14 * (guu + gvv) + 1e-300   # damping keeps poles (|S_U| = 0) solvable
-        a, c = a + lam, c + lam
-        det = a * c - b * b
-        du = -(c * gu_ - b * gv_) / det
-        dv = -(a * gv_ - b * gu_) / det
-        nu, nv, _ = _wrap_clip(fg, u + du, v + dv)
-        step_u, step_v = nu - u, nv - v
-        # a step across the seam of a periodic direction is short, not a whole period
-        if fg.periodic[0] and fg.periods[0] > 0:
-            step_u = np.mod(step_u + 0.5 * fg.periods[0], fg.periods[0]) - 0.5 * fg.periods[0]
-        if fg.periodic[1] and fg.periods[1] > 0:
-            step_v = np.mod(step_v + 0.5 * fg.periods[1], fg.periods[1]) - 0.5 * fg.periods[1]
-        move = np.sqrt(guu) * np.abs(step_u) + np.sqrt(gvv) * np.abs(step_v)
-        U[active], V[active] = nu, nv
-        done = move <= step_tol
-        # the point after a converged step, to first order (error ~ kappa step^2 <= 1e-17 size);
-        # it only ranks faces: cross_check re-evaluates every foot with the kernel
-        S_final[active[done]] = (S + Su * step_u[:, None] + Sv * step_v[:, None])[done]
-        converged[active[done]] = True
-        active = np.concatenate([active[~done], restart])
-    U, V, clipped = _wrap_clip(fg, U, V)
-    # a foot that Newton pushed against the boundary is clipped too
-    umin, umax, vmin, vmax = fg.bounds
-    eps_u, eps_v = 1e-12 * max(1.0, abs(umin), abs(umax)), 1e-12 * max(1.0, abs(vmin), abs(vmax))
-    on_edge = np.zeros(n, dtype=bool)
-    if not fg.periodic[0]:
-        on_edge |= (U <= umin + eps_u) | (U >= umax - eps_u)
-    if not fg.periodic[1]:
-        on_edge |= (V <= vmin + eps_v) | (V >= vmax - eps_v)
-    rest = np.nonzero(~converged)[0]
-    if rest.size:
-        S_final[rest] = fg.evaluate(U[rest], V[rest], 0)[0]
-    return U, V, np.linalg.norm(P - S_final, axis=-1), clipped | on_edge, converged
 
 
 # ---------------------------------------------------------------------------
@@ -634,11 +531,7 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
 def face_breaks(fg: FaceGeom) -> tuple[list[float], list[float]]:
     """Interior knots of the face's geometry inside its UV rectangle (panel edges for quadrature)."""
     umin, umax, vmin, vmax = fg.bounds
-    ev = fg.evaluate
-    if isinstance(ev, _BSplineSurfaceEval):
-        bu, bv = list(ev.ku), list(ev.kv)
-    else:
-        bu, bv = getattr(ev, "breaks", ([], []))
+    bu, bv = fg.breaks
 
     def inside(b, lo, hi):
         eps = 1e-12 * max(1.0, abs(lo), abs(hi))
@@ -659,10 +552,11 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     parametric normal S_U x S_V; the face orientation is the caller's. Cached on ``fg``.
     Raises RuntimeError when the node caps are reached.
     """
-    cached = getattr(fg, "_integrals", None)
-    if cached is not None:
-        return cached
-    from ..analytic.measure import _graded_breaks, _refine, _rule
+    if fg._integrals is not None:
+        return fg._integrals
+    from ..analytic.quadrature import graded_breaks as _graded_breaks
+    from ..analytic.quadrature import refine as _refine
+    from ..analytic.quadrature import rule as _rule
     umin, umax, vmin, vmax = (float(x) for x in fg.bounds)
     bu, bv = face_breaks(fg)
 
@@ -704,35 +598,29 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     return out
 
 
+def _on_sides(edge, face, bounds) -> bool:
+    """True when the edge's p-curve on ``face`` runs on the sides of the UV rectangle ``bounds``
+    (iso-lines U = umin/umax, V = vmin/vmax), checked at 7 points."""
+    umin, umax, vmin, vmax = bounds
+    eu, ev = 1e-9 * max(1.0, umax - umin), 1e-9 * max(1.0, vmax - vmin)
+    try:
+        c2d = BRepAdaptor_Curve2d(edge, face)
+    except Exception:  # noqa: BLE001 - no p-curve: cannot show the face is untrimmed
+        return False
+    first, last = c2d.FirstParameter(), c2d.LastParameter()
+    if not (np.isfinite(first) and np.isfinite(last)):
+        return False
+    for t in np.linspace(first, last, 7):
+        p = c2d.Value(float(t))
+        u, v = p.X(), p.Y()
+        if not (abs(u - umin) <= eu or abs(u - umax) <= eu or abs(v - vmin) <= ev or abs(v - vmax) <= ev):
+            return False
+    return True
+
+
 def is_untrimmed(fg: FaceGeom) -> bool:
     """True when the face is its whole UV rectangle: one wire whose edges' p-curves all run on
     the rectangle's sides (iso-lines U = umin/umax, V = vmin/vmax), checked at 7 points each."""
-    from OCP.BRepAdaptor import BRepAdaptor_Curve2d
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_WIRE
-    from OCP.TopoDS import TopoDS as TD
-    umin, umax, vmin, vmax = fg.bounds
-    eu, ev = 1e-9 * max(1.0, umax - umin), 1e-9 * max(1.0, vmax - vmin)
-    wires = TopExp_Explorer(fg.face, TopAbs_WIRE)
-    n_wires = 0
-    while wires.More():
-        n_wires += 1
-        wires.Next()
-    if n_wires != 1:
+    if topo.count(fg.face, "wire") != 1:
         return False
-    exp = TopExp_Explorer(fg.face, TopAbs_EDGE)
-    while exp.More():
-        edge = TD.Edge_s(exp.Current())
-        exp.Next()
-        try:
-            c2d = BRepAdaptor_Curve2d(edge, fg.face)
-        except Exception:  # noqa: BLE001 - no p-curve: cannot show the face is untrimmed
-            return False
-        first, last = c2d.FirstParameter(), c2d.LastParameter()
-        if not (np.isfinite(first) and np.isfinite(last)):
-            return False
-        for t in np.linspace(first, last, 7):
-            p = c2d.Value(float(t))
-            u, v = p.X(), p.Y()
-            if not (abs(u - umin) <= eu or abs(u - umax) <= eu or abs(v - vmin) <= ev or abs(v - vmax) <= ev):
-                return False
-    return True
+    return all(_on_sides(edge, fg.face, fg.bounds) for edge in topo.edges(fg.face))

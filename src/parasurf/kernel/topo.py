@@ -10,17 +10,26 @@ from typing import Any
 
 import numpy as np
 from OCP.Bnd import Bnd_Box
+from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepBndLib import BRepBndLib
-from OCP.TopAbs import (TopAbs_COMPOUND, TopAbs_EDGE, TopAbs_FACE, TopAbs_ShapeEnum, TopAbs_SHELL,
-                        TopAbs_SOLID, TopAbs_VERTEX, TopAbs_WIRE)
+from OCP.TopAbs import (
+    TopAbs_COMPOUND,
+    TopAbs_EDGE,
+    TopAbs_FACE,
+    TopAbs_ShapeEnum,
+    TopAbs_SHELL,
+    TopAbs_SOLID,
+    TopAbs_VERTEX,
+    TopAbs_WIRE,
+)
 from OCP.TopExp import TopExp, TopExp_Explorer
-from OCP.TopoDS import TopoDS, TopoDS_Shape
-from OCP.TopTools import TopTools_IndexedMapOfShape
+from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Shape
+from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_IndexedMapOfShape
 
 from ..errors import KernelError
 
-__all__ = ["KINDS", "to_topods", "is_shape", "entities", "first", "count", "faces", "edges", "solids",
-           "bbox", "bbox_diagonal"]
+__all__ = ["KINDS", "to_topods", "to_build123d", "is_shape", "entities", "first", "count", "faces", "edges",
+           "solids", "compound", "free_edge_count", "bbox", "bbox_diagonal"]
 
 #: the sub-shape kinds by name, with the downcast that gives the typed TopoDS object
 KINDS: dict[str, tuple[TopAbs_ShapeEnum, Any]] = {
@@ -63,6 +72,15 @@ def to_topods(obj: Any, *, strict: bool = True) -> TopoDS_Shape | None:
         raise ValueError(f"shape: expected a build123d or CadQuery shape, an OCP TopoDS_Shape or a "
                          f"parasurf BrepBuild, got {type(obj).__name__}")
     return None
+
+
+def to_build123d(shape: TopoDS_Shape):
+    """The build123d wrapper (Solid, Shell, Face, Compound, ...) of a ``TopoDS_Shape``."""
+    from build123d import Shape
+
+    from .guard import kernel
+    with kernel("build123d Shape.cast"):
+        return Shape.cast(shape)
 
 
 def _kind(kind: str) -> tuple[TopAbs_ShapeEnum, Any]:
@@ -128,6 +146,33 @@ def solids(shape: Any) -> list:
     return entities(shape, "solid")
 
 
+def compound(shapes: list) -> TopoDS_Compound:
+    """A compound holding ``shapes`` (shared, not copied)."""
+    comp = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(comp)
+    for s in shapes:
+        builder.Add(comp, to_topods(s))
+    return comp
+
+
+def free_edge_count(shape: Any) -> int:
+    """Edges bounding only one face (seams, which a face uses twice, and degenerate edges excluded)."""
+    from .guard import kernel
+    found = TopTools_IndexedDataMapOfShapeListOfShape()
+    with kernel("TopExp.MapShapesAndAncestors"):
+        TopExp.MapShapesAndAncestors_s(to_topods(shape), TopAbs_EDGE, TopAbs_FACE, found)
+        n = 0
+        for i in range(1, found.Extent() + 1):
+            edge = TopoDS.Edge_s(found.FindKey(i))
+            if BRep_Tool.Degenerated_s(edge):
+                continue
+            parents = found.FindFromIndex(i)
+            if parents.Size() == 1 and not BRep_Tool.IsClosed_s(edge, TopoDS.Face_s(parents.First())):
+                n += 1
+    return n
+
+
 def bbox(shape: Any, *, optimal: bool = True) -> np.ndarray | None:
     """Axis-aligned box ``(2, 3)`` [[xmin, ymin, zmin], [xmax, ymax, zmax]], or None when void or open.
 
@@ -148,7 +193,7 @@ def bbox(shape: Any, *, optimal: bool = True) -> np.ndarray | None:
     return np.array(box.Get(), dtype=np.float64).reshape(2, 3)
 
 
-def bbox_diagonal(shape: Any) -> float:
+def bbox_diagonal(shape: Any, *, optimal: bool = True) -> float:
     """Length of the bounding box diagonal (0.0 for a void shape): the B-rep's size."""
-    box = bbox(shape)
+    box = bbox(shape, optimal=optimal)
     return 0.0 if box is None else float(np.linalg.norm(box[1] - box[0]))

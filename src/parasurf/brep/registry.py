@@ -1,0 +1,143 @@
+"""The construction registry: which builder makes the B-rep of which analytic surface class.
+
+``construct`` is a ``functools.singledispatch`` on the analytic surface's class; each builder is
+registered in its own module, next to its code (:mod:`.surfaces`, :mod:`.sweeps`,
+:mod:`.revolve`). Builders of open patches and closed sweeps register with
+:func:`construction`, which first applies the checks every such surface shares (it has area;
+it closes when a solid is asked for) and passes the decision on. A class without a builder is
+fitted (:func:`fitted`).
+"""
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..analytic.base import Surface
+from ..tolerances import DEFAULT_TOLERANCES
+from . import fit, make
+
+__all__ = ["Built", "Request", "construct", "construction", "closes", "identity_param"]
+
+
+@dataclass
+class Built:
+    """What a builder returns (before :func:`parasurf.brep.build` moves and checks it).
+
+    ``self_intersecting`` says the input is known to self-intersect (built as requested), so
+    the analyser's verdict "invalid" is expected; ``geom`` and ``vbreaks`` are the surface and
+    face splits of a ruled loft, kept for capping it.
+    """
+
+    shape: Any
+    exact: bool
+    tolerance: float
+    kind: str
+    face_param: Callable | None = None
+    notes: list = field(default_factory=list)
+    self_intersecting: bool = False
+    geom: Any = None
+    vbreaks: Any = None
+
+
+def _sampled_size(surface) -> float:
+    """Bounding-box diagonal of a 33 x 33 parameter grid of the surface."""
+    (u0, u1), (v0, v1) = surface.domain
+    p = surface.grid(np.linspace(u0, u1, 33), np.linspace(v0, v1, 33)).reshape(-1, 3)
+    return float(np.linalg.norm(p.max(0) - p.min(0)))
+
+
+@dataclass
+class Request:
+    """What :func:`parasurf.brep.build` asks of a builder.
+
+    Attributes
+    ----------
+    solid : {"auto", True, False}
+        As given to ``build`` (False when the shell is to be thickened).
+    given_tolerance : float or None
+        The caller's absolute fitting tolerance.
+    notes : list of str
+        Where builders record their decisions (shared with ``build``, in order).
+    """
+
+    surface: Surface
+    solid: Any
+    given_tolerance: float | None
+    notes: list
+
+    @functools.cached_property
+    def size(self) -> float:
+        """The part size: the analytic layer's ``extent()``, computed once."""
+        extent = getattr(self.surface, "extent", None)
+        return float(extent()) if extent is not None else _sampled_size(self.surface)
+
+    @property
+    def tolerance(self) -> float:
+        """Absolute fitting tolerance: the caller's, else the default times the part size."""
+        if self.given_tolerance is not None:
+            return self.given_tolerance
+        return DEFAULT_TOLERANCES.approximation * self.size
+
+
+def identity_param(u, v):
+    """``face_param`` of a face whose (U, V) is the analytic (u, v)."""
+    u, v = np.broadcast_arrays(np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64))
+    return np.stack([u, v], axis=-1)
+
+
+@functools.singledispatch
+def closes(surface, size: float) -> tuple[bool, str]:
+    """(closes into a solid, why not), decided on the analytic input before the kernel."""
+    return False, f"a {type(surface).__name__} patch is an open surface"
+
+
+def _check_area(surface, size: float) -> None:
+    """Refuse a surface whose normal vanishes everywhere (it has no area), before the kernel."""
+    (u0, u1), (v0, v1) = surface.domain
+    nu, nv = surface.param_names
+    if not size > 0:
+        raise ValueError(f"surface: this {type(surface).__name__} collapses to a point (all samples coincide)")
+    fr = (np.arange(17) + 0.5) / 17
+    uu, vv = np.meshgrid(u0 + fr * (u1 - u0), v0 + fr * (v1 - v0), indexing="ij")
+    n = np.linalg.norm(surface.normal(uu, vv, unit=False), axis=-1)
+    if not np.nanmax(n) > 1e-12 * size * size:
+        raise ValueError(f"surface: this {type(surface).__name__} is degenerate: Q_{nu} x Q_{nv} = 0 at every "
+                         "sample, so it has no area (coincident sections or a sweep along its own profile?)")
+
+
+def make_solid(surface, request: Request) -> bool:
+    """The checks every non-revolution surface shares; whether to close it into a solid.
+
+    Raises ValueError for a surface without area, or when ``solid=True`` and it does not close.
+    """
+    _check_area(surface, request.size)
+    ok, why = closes(surface, request.size)
+    if request.solid is True and not ok:
+        raise ValueError(f"solid: a Solid was requested but {why}; use thickness= to thicken it instead")
+    return ok and request.solid is not False
+
+
+@functools.singledispatch
+def construct(surface, request: Request) -> Built:
+    """The B-rep of ``surface``; the fallback fits a bicubic B-spline to a surface without a builder."""
+    make_solid(surface, request)
+    tol = request.tolerance
+    fitted = fit.fit_patch(surface, *surface.domain, degree_u=3, degree_v=3, tol=tol)
+    return Built(make.face_from_surface(fitted.geom, 1e-7), False, float(tol), "fitted", identity_param,
+                 [f"no exact kernel form for {type(surface).__name__}: B-spline interpolation at "
+                  f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation {fitted.deviation:.3g}"])
+
+
+def construction(cls: type):
+    """Register ``builder(surface, request, make_solid)`` for ``cls``: :func:`make_solid` first."""
+    def register(builder):
+        @construct.register(cls)
+        @functools.wraps(builder)
+        def checked_first(surface, request: Request) -> Built:
+            return builder(surface, request, make_solid(surface, request))
+        return builder
+    return register

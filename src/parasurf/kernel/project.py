@@ -1,0 +1,231 @@
+"""Foot points on B-rep faces, vectorized in numpy, and the kernel's nearest-face normal.
+
+:func:`project` finds the parameters (U, V) of the foot points of many points on one face read
+by :func:`parasurf.kernel.evaluate.face_geometry`: in closed form on elementary surfaces, else
+by a damped Newton iteration on |S(U, V) - P|^2 seeded by the caller's parameters or by the
+nearest point of a grid on the face (k-d tree). The numpy evaluation only chooses the
+parameters: :mod:`parasurf.check` re-evaluates every foot with the kernel, so a wrong choice can
+only make a distance too large (a point of the face that is not the nearest), never too small.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.BRepGProp import BRepGProp_Face
+from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
+from OCP.gp import gp_Pnt, gp_Vec
+
+from ..errors import KernelError
+from . import convert, guard, topo
+
+if TYPE_CHECKING:
+    from .evaluate import FaceGeom
+
+__all__ = ["project", "box_distance", "normal_at"]
+
+#: a seed farther than this times the part size from its point also tries the face grid
+_SEED_DOUBT = 1e-6
+
+
+def box_distance(P: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Distance from points (N, 3) to an axis-aligned box (2, 3); 0 inside."""
+    d = np.maximum(np.maximum(box[0] - P, P - box[1]), 0.0)
+    return np.linalg.norm(d, axis=-1)
+
+
+def _wrap_clip(fg: FaceGeom, U: np.ndarray, V: np.ndarray):
+    """Bring parameters into the face's UV rectangle: wrap periodic ones, clip the rest.
+
+    Returns U, V and a boolean mask of points that had to be clipped (foot outside the face).
+    """
+    umin, umax, vmin, vmax = fg.bounds
+    out = []
+    clipped = np.zeros(U.shape, dtype=bool)
+    for x, lo, hi, per, T in ((U, umin, umax, fg.periodic[0], fg.periods[0]),
+                              (V, vmin, vmax, fg.periodic[1], fg.periods[1])):
+        eps = 1e-12 * max(1.0, abs(lo), abs(hi))
+        if per and T > 0:
+            x = lo + np.mod(x - lo, T)
+            # a value just below lo wraps to lo + T; bring it back when that is outside the face
+            x = np.where((x > hi + eps) & (lo + T - x < x - hi), x - T, x)
+        c = np.clip(x, lo, hi)
+        clipped |= np.abs(c - x) > eps * 10
+        out.append(c)
+    return out[0], out[1], clipped
+
+
+def _face_grid(fg: FaceGeom, n: int = 65):
+    """A k-d tree of an n x n parameter grid of the face and the grid's (U, V), cached on ``fg``."""
+    if fg._grid is None:
+        from scipy.spatial import cKDTree
+        umin, umax, vmin, vmax = fg.bounds
+        us, vs = np.linspace(umin, umax, n), np.linspace(vmin, vmax, n)
+        UU, VV = np.meshgrid(us, vs, indexing="ij")
+        pts = fg.evaluate(UU.ravel(), VV.ravel(), 0)[0]
+        fg._grid = (cKDTree(pts), UU.ravel(), VV.ravel())
+    return fg._grid
+
+
+def _grid_seeds(fg: FaceGeom, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(U, V) of the grid point nearest to each point (N, 3)."""
+    tree, gu, gv = _face_grid(fg)
+    _, idx = tree.query(P)
+    return gu[idx].copy(), gv[idx].copy()
+
+
+def _grid_restarts(fg: FaceGeom, p: np.ndarray, r: np.ndarray, size: float):
+    """Points whose seed residual r (N, 3) exceeds ``_SEED_DOUBT * size`` and whose nearest grid
+    point is nearer than the seed: their indices into ``p`` and the grid's (U, V) for them."""
+    d_seed = np.linalg.norm(r, axis=-1)
+    doubt = np.nonzero(~(d_seed <= _SEED_DOUBT * size))[0]
+    if not doubt.size:
+        return doubt, np.empty(0), np.empty(0)
+    ug, vg = _grid_seeds(fg, p[doubt])
+    d_grid = np.linalg.norm(fg.evaluate(ug, vg, 0)[0] - p[doubt], axis=-1)
+    nearer = d_grid < d_seed[doubt]
+    return doubt[nearer], ug[nearer], vg[nearer]
+
+
+def _short_step(step: np.ndarray, periodic: bool, period: float) -> np.ndarray:
+    """A step across the seam of a periodic direction is short, not a whole period."""
+    if periodic and period > 0:
+        return np.mod(step + 0.5 * period, period) - 0.5 * period
+    return step
+
+
+def _newton_step(fg: FaceGeom, u, v, p, derivs):
+    """One damped Newton step on |S(U, V) - P|^2 from (u, v) (N,); returns the new (u, v), the
+    steps taken and their length in model units (N,)."""
+    S, Su, Sv, Suu, Suv, Svv = derivs
+    r = S - p
+    gu_, gv_ = np.einsum("ij,ij->i", Su, r), np.einsum("ij,ij->i", Sv, r)
+    guu, guv, gvv = (np.einsum("ij,ij->i", Su, Su), np.einsum("ij,ij->i", Su, Sv),
+                     np.einsum("ij,ij->i", Sv, Sv))
+    a = guu + np.einsum("ij,ij->i", r, Suu)
+    b = guv + np.einsum("ij,ij->i", r, Suv)
+    c = gvv + np.einsum("ij,ij->i", r, Svv)
+    det = a * c - b * b
+    # Gauss-Newton where the full Hessian is not positive definite (far from the foot)
+    bad = (det <= 0) | (a <= 0)
+    a, b, c = np.where(bad, guu, a), np.where(bad, guv, b), np.where(bad, gvv, c)
+    lam = 1e-14 * (guu + gvv) + 1e-300   # damping keeps poles (|S_U| = 0) solvable
+    a, c = a + lam, c + lam
+    det = a * c - b * b
+    du = -(c * gu_ - b * gv_) / det
+    dv = -(a * gv_ - b * gu_) / det
+    nu, nv, _ = _wrap_clip(fg, u + du, v + dv)
+    step_u = _short_step(nu - u, fg.periodic[0], fg.periods[0])
+    step_v = _short_step(nv - v, fg.periodic[1], fg.periods[1])
+    move = np.sqrt(guu) * np.abs(step_u) + np.sqrt(gvv) * np.abs(step_v)
+    return nu, nv, step_u, step_v, move
+
+
+def _on_boundary(fg: FaceGeom, U: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Feet on a non-periodic side of the UV rectangle (where Newton pushed them)."""
+    umin, umax, vmin, vmax = fg.bounds
+    eps_u, eps_v = 1e-12 * max(1.0, abs(umin), abs(umax)), 1e-12 * max(1.0, abs(vmin), abs(vmax))
+    on_edge = np.zeros(U.shape, dtype=bool)
+    if not fg.periodic[0]:
+        on_edge |= (U <= umin + eps_u) | (U >= umax - eps_u)
+    if not fg.periodic[1]:
+        on_edge |= (V <= vmin + eps_v) | (V >= vmax - eps_v)
+    return on_edge
+
+
+def _closed_form(fg: FaceGeom, P: np.ndarray):
+    """:func:`project` on an elementary surface: the foot in closed form."""
+    U, V = fg.foot(P)
+    U, V, clipped = _wrap_clip(fg, U, V)
+    S = fg.evaluate(U, V, 0)[0]
+    return U, V, np.linalg.norm(P - S, axis=-1), clipped, np.ones(P.shape[0], dtype=bool)
+
+
+def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | None, size: float,
+            max_iter: int = 30):
+    """Foot-point parameters of points ``P`` (N, 3) on face ``fg`` (numpy only).
+
+    Seeds closer than ``_SEED_DOUBT * size`` to their point are trusted; the others also try the
+    nearest grid point and restart from it when it is nearer.
+
+    Returns
+    -------
+    U, V : (N,) float
+    dist : (N,) float
+        |P - S(U, V)| with the numpy evaluation.
+    clipped : (N,) bool
+        The unconstrained foot lies outside the face's UV rectangle (the point returned is on
+        the face boundary, so ``dist`` is an upper bound of the distance to the face).
+    converged : (N,) bool
+        Newton converged (always True for closed-form feet).
+    """
+    if fg.foot is not None:
+        return _closed_form(fg, P)
+    n = P.shape[0]
+    if seeds is not None:
+        U, V, _ = _wrap_clip(fg, np.asarray(seeds[0], float), np.asarray(seeds[1], float))
+        U, V = U.copy(), V.copy()
+    else:
+        U, V = _grid_seeds(fg, P)
+    grid_pending = seeds is not None       # decided after the first iteration, from its residuals
+    converged = np.zeros(n, dtype=bool)
+    S_final = np.empty((n, 3))
+    active = np.arange(n)
+    # Newton converges quadratically: after a step of length delta the error left is about
+    # kappa delta^2 (kappa ~ 10 / size for a reasonable patch), so delta <= 1e-9 size leaves
+    # ~1e-17 size -- the kernel's foot-point test in cross_check re-verifies every point.
+    step_tol = 1e-9 * max(size, 1e-300)
+    for _ in range(max_iter):
+        if active.size == 0:
+            break
+        u, v, p = U[active], V[active], P[active]
+        derivs = fg.evaluate(u, v, 2)
+        restart = np.empty(0, dtype=int)
+        if grid_pending:
+            grid_pending = False
+            better, ub, vb = _grid_restarts(fg, p, derivs[0] - p, size)
+            if better.size:
+                # restart those from the grid point (their Newton step at the seed is dropped)
+                U[active[better]], V[active[better]] = ub, vb
+                keep = np.ones(active.size, dtype=bool)
+                keep[better] = False
+                restart = active[better]
+                active, u, v, p = active[keep], u[keep], v[keep], p[keep]
+                derivs = [x[keep] for x in derivs]
+        nu, nv, step_u, step_v, move = _newton_step(fg, u, v, p, derivs)
+        U[active], V[active] = nu, nv
+        done = move <= step_tol
+        # the point after a converged step, to first order (error ~ kappa step^2 <= 1e-17 size);
+        # it only ranks faces: cross_check re-evaluates every foot with the kernel
+        S, Su, Sv = derivs[:3]
+        S_final[active[done]] = (S + Su * step_u[:, None] + Sv * step_v[:, None])[done]
+        converged[active[done]] = True
+        active = np.concatenate([active[~done], restart])
+    U, V, clipped = _wrap_clip(fg, U, V)
+    rest = np.nonzero(~converged)[0]
+    if rest.size:
+        S_final[rest] = fg.evaluate(U[rest], V[rest], 0)[0]
+    return U, V, np.linalg.norm(P - S_final, axis=-1), clipped | _on_boundary(fg, U, V), converged
+
+
+def normal_at(shape, point):
+    """(distance, unit normal (3,)) of the face of ``shape`` nearest to ``point`` (3,), orientation
+    included (``GeomAPI_ProjectPointOnSurf`` on every face, then ``BRepGProp_Face.Normal``)."""
+    best = None
+    with guard.kernel("GeomAPI_ProjectPointOnSurf"):
+        for f in topo.faces(shape):
+            proj = GeomAPI_ProjectPointOnSurf(convert.pnt(point), BRep_Tool.Surface_s(f))
+            if proj.NbPoints() == 0:
+                continue
+            d = proj.LowerDistance()
+            if best is None or d < best[0]:
+                u, v = proj.LowerDistanceParameters()
+                best = (d, f, u, v)
+        if best is None:
+            raise KernelError("GeomAPI_ProjectPointOnSurf", "no projection onto any face")
+        d, f, u, v = best
+        p, nrm = gp_Pnt(), gp_Vec()
+        BRepGProp_Face(f).Normal(u, v, p, nrm)
+    n = convert.xyz(nrm)
+    return d, n / (np.linalg.norm(n) or 1.0)
