@@ -1,23 +1,32 @@
-"""Accurate area, volume and centroid of a shape, by OCCT's integration over small pieces.
+"""Accurate area, volume and centroid of a B-rep: one integrator for the check, the STEP export and the report.
 
-OCCT's default integration takes each face as one smooth patch and misses its target by up to
-4e-4 on a rational B-spline sphere; cut at every knot and into pieces of equal area the same
-integration agrees with the closed forms to 1e-12 (see :func:`props`).
+OCCT's own integration (``BRepGProp``) takes each face as one smooth patch and misses by 1e-8 ..
+4e-4 on B-spline revolutions and NURBS faces even at Eps 1e-12. So every face is measured by the
+best rule it admits (:func:`face_area`): a curved face that is its whole UV rectangle by composite
+Gauss-Legendre on its own kernel geometry (knot-aligned, refined to 1e-14,
+:func:`parasurf.kernel.evaluate.face_integrals`); a plane by GProp (exact there: its boundary
+integrals are of lines and arcs); any other face by GProp over small pieces (cut at every knot and
+into pieces of equal area, :func:`_spanwise`), good to about 1e-12. Volumes by the divergence
+theorem over the same faces (:func:`solid_volume`). Every figure carries an error estimate.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from OCP.BRepGProp import BRepGProp
 from OCP.GeomAbs import GeomAbs_Shape
 from OCP.GProp import GProp_GProps
 from OCP.ShapeUpgrade import ShapeUpgrade_ShapeDivideArea, ShapeUpgrade_ShapeDivideContinuity
+from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopoDS import TopoDS_Shape
 
 from ..errors import KernelError
-from . import topo
+from . import evaluate, topo
 
-__all__ = ["Props", "props", "solid_props", "PROPS_EPS", "AREA_PIECES"]
+__all__ = ["Props", "props", "solid_props", "FaceArea", "face_area", "SolidVolume", "solid_volume",
+           "volume_gk", "PROPS_EPS", "AREA_PIECES", "PLANE_EPS", "GPROP_EPS", "QUADRATURE_CONVERGED",
+           "VOLUME_SANITY"]
 
 #: relative accuracy asked of OCCT's integration of volume and area, per face; the
 #: fixed-order default is off by 4e-4 on a rational B-spline sphere.
@@ -26,17 +35,69 @@ PROPS_EPS = 1e-9
 #: faces are cut into pieces of 1/AREA_PIECES of the total area for the integrals
 AREA_PIECES = 64
 
+#: GProp accuracy asked on planar faces (exact enough: their boundary integrals are of lines and arcs)
+PLANE_EPS = 1e-12
+
+#: GProp accuracy of the plain whole-face figure reported beside the accurate one
+GPROP_EPS = 1e-9
+
+#: the face quadrature stops when doubling its panels changes the integral by less than this (relative)
+QUADRATURE_CONVERGED = 1e-14
+
+#: a divergence-theorem volume further than this (relative) from GProp's is not trusted (a face
+#: orientation the sum got wrong); GProp's figure is then taken
+VOLUME_SANITY = 1e-3
+
+#: accuracy asked of ``VolumePropertiesGK``, the quick whole-solid volume of validity checks
+GK_EPS = 1e-10
+
 
 @dataclass(frozen=True)
 class Props:
     """Volume, area and centroid of a shape, in model units (mm, mm^2, mm^3).
 
     ``volume`` is None for a shape without solids; ``centroid`` is then the area centroid.
+    ``area_error`` and ``volume_error`` estimate the absolute error of the figures (the stopping
+    bounds of the rules used, see :func:`face_area` and :func:`solid_volume`).
     """
 
     volume: float | None
     area: float
     centroid: tuple[float, float, float]
+    area_error: float = 0.0
+    volume_error: float | None = None
+
+
+@dataclass(frozen=True)
+class FaceArea:
+    """The area of one face.
+
+    Attributes
+    ----------
+    area : float
+        The accurate figure.
+    method : str
+        "quadrature" (Gauss-Legendre on the face geometry), "gprop" (a plane) or "gprop-spans"
+        (GProp over small pieces).
+    gprop : float
+        GProp's plain whole-face figure (Eps 1e-9; 1e-12 on planes), for comparison.
+    error : float
+        Estimated absolute error of ``area``.
+    """
+
+    area: float
+    method: str
+    gprop: float
+    error: float
+
+
+@dataclass(frozen=True)
+class SolidVolume:
+    """The volume of one solid: figure, method ("quadrature" or "gprop-spans") and error estimate."""
+
+    volume: float
+    method: str
+    error: float
 
 
 def _spans(shape: TopoDS_Shape) -> TopoDS_Shape:
@@ -72,8 +133,28 @@ def _pieces(shape: TopoDS_Shape, max_area: float) -> TopoDS_Shape:
     return shape if out.IsNull() else out
 
 
-def props(shape: TopoDS_Shape) -> Props:
-    """Volume, area and centroid, by OCCT's adaptive Gauss integration over small pieces.
+@dataclass(frozen=True)
+class _Spanwise:
+    """GProp over small pieces: the figures, and how much they moved from the knot-cut ones."""
+
+    area: float
+    area_change: float
+    volume: float | None
+    volume_change: float | None
+    centroid: tuple[float, float, float]
+
+
+def _gprop(shape, volume: bool) -> GProp_GProps:
+    g = GProp_GProps()
+    if volume:
+        BRepGProp.VolumeProperties_s(shape, g, PROPS_EPS)
+    else:
+        BRepGProp.SurfaceProperties_s(shape, g, PROPS_EPS)
+    return g
+
+
+def _spanwise(shape: TopoDS_Shape) -> _Spanwise:
+    """Area, volume (None without solids) and centroid by OCCT's adaptive Gauss over small pieces.
 
     On whole faces the integration misses its target (Eps 1e-9): areas by 4e-5 on a
     translational sweep of a cubic spline, 3e-5 on a bilinear patch, 2e-7 on a rational
@@ -81,31 +162,157 @@ def props(shape: TopoDS_Shape) -> Props:
     2.5e-5 (Gauss-Kronrod: 9e-8, and its centroid goes wrong on some split spheres).
     Cut at the knots (:func:`_spans`) and into ``AREA_PIECES`` pieces of equal area, the
     same integration agrees with the closed forms to 1e-12 on those surfaces and with the
-    analytic layer's Pappus volume of the bottle to 3e-10.
+    analytic layer's Pappus volume of the bottle to 3e-10. The change from the knot-cut
+    figures to the piece-wise ones is kept as an (over-)estimate of the remaining error.
     """
     spans = _spans(shape)
     try:
-        rough = GProp_GProps()
-        BRepGProp.SurfaceProperties_s(spans, rough, PROPS_EPS)
+        rough = _gprop(spans, volume=False)
         if not rough.Mass() > 0:
             raise KernelError("BRepGProp.SurfaceProperties", f"area {rough.Mass()} of a shape with faces")
         pieces = _pieces(spans, rough.Mass() / AREA_PIECES)
-        ga = GProp_GProps()
-        BRepGProp.SurfaceProperties_s(pieces, ga, PROPS_EPS)
-        area = ga.Mass()
+        fine = _gprop(pieces, volume=False)
+        volume = volume_change = None
+        centre = fine.CentreOfMass()
         if topo.count(shape, "solid"):
-            gv = GProp_GProps()
-            BRepGProp.VolumeProperties_s(pieces, gv, PROPS_EPS)
-            volume = gv.Mass()
-            c = gv.CentreOfMass()
-        else:
-            volume = None
-            c = ga.CentreOfMass()
+            fine_volume = _gprop(pieces, volume=True)
+            volume = fine_volume.Mass()
+            volume_change = abs(volume - _gprop(spans, volume=True).Mass())
+            centre = fine_volume.CentreOfMass()
     except KernelError:
         raise
     except Exception as exc:  # noqa: BLE001
         raise KernelError("BRepGProp properties", str(exc)) from None
-    return Props(volume, area, (c.X(), c.Y(), c.Z()))
+    return _Spanwise(fine.Mass(), abs(fine.Mass() - rough.Mass()), volume, volume_change,
+                     (centre.X(), centre.Y(), centre.Z()))
+
+
+def _plain_area(face, eps: float) -> float:
+    g = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(face, g, eps)
+    return float(g.Mass())
+
+
+def _quadrature(face: evaluate.FaceGeom):
+    """(area, flux about 0, vector) by quadrature when the face is its whole UV rectangle, else None."""
+    if face.evaluate is None or face.kind == "plane" or not evaluate.is_untrimmed(face):
+        return None
+    try:
+        return evaluate.face_integrals(face, converged=QUADRATURE_CONVERGED)
+    except RuntimeError:  # the node caps were reached: the pieces rule takes the face
+        return None
+
+
+def face_area(face: evaluate.FaceGeom) -> FaceArea:
+    """The area of one face (``evaluate.face_geometry``), by the best rule it admits (see the module)."""
+    if face.kind == "plane":
+        plain = _plain_area(face.face, PLANE_EPS)
+        return FaceArea(plain, "gprop", plain, PLANE_EPS * plain)
+    plain = _plain_area(face.face, GPROP_EPS)
+    integrals = _quadrature(face)
+    if integrals is not None:
+        return FaceArea(integrals[0], "quadrature", plain, QUADRATURE_CONVERGED * integrals[0])
+    pieces = _spanwise(face.face)
+    return FaceArea(pieces.area, "gprop-spans", plain, pieces.area_change)
+
+
+def _face_geometries(shape, known) -> list:
+    """(face, FaceGeom) of every face of ``shape``, reusing the FaceGeom of ``known`` (its cached integrals)."""
+    out = []
+    for face in topo.faces(shape):
+        same = next((g for g in known if g.face.IsSame(face)), None)
+        out.append((face, same if same is not None else evaluate.face_geometry(face)))
+    return out
+
+
+def _flux_term(face, geometry: evaluate.FaceGeom, centre: np.ndarray) -> tuple[float, float] | None:
+    """(∬ (S - c) . N dA over the face, outward, and its error estimate), or None without a rule.
+
+    Planar faces exactly as (O - c) . N_plane times their area (S - c is constant along N on a
+    plane); untrimmed curved faces by quadrature. The outward normal is S_U x S_V on FORWARD
+    faces and its opposite on REVERSED ones.
+    """
+    sign = -1.0 if face.Orientation() == TopAbs_REVERSED else 1.0
+    if geometry.kind == "plane":
+        u, v = np.array([geometry.bounds[0]]), np.array([geometry.bounds[2]])
+        point, d_u, d_v = geometry.evaluate(u, v, 1)
+        term = sign * float((point[0] - centre) @ np.cross(d_u[0], d_v[0])) * _plain_area(geometry.face, PLANE_EPS)
+        return term, PLANE_EPS * abs(term)
+    integrals = _quadrature(geometry)
+    if integrals is None:
+        return None
+    reach = float(np.max(np.linalg.norm(geometry.box - centre, axis=-1)))   # |S - c| <= reach on the face
+    return sign * (integrals[1] - centre @ integrals[2]), QUADRATURE_CONVERGED * reach * integrals[0]
+
+
+def solid_volume(solid, known=(), reference: float | None = None) -> SolidVolume:
+    """Volume of one solid by the divergence theorem over its faces, V = 1/3 sum ∬ (S - c) . N dA.
+
+    Parameters
+    ----------
+    solid : TopoDS_Solid
+    known : sequence of FaceGeom
+        Faces already read (their quadratures are cached).
+    reference : float, optional
+        An independent volume (GProp's) the sum must agree with to ``VOLUME_SANITY``; the
+        piece-wise GProp volume when not given.
+
+    Returns
+    -------
+    SolidVolume
+        "quadrature" when every face has a rule (:func:`_flux_term`) and the sum agrees with the
+        reference, else "gprop-spans" (:func:`_spanwise`).
+    """
+    faces = _face_geometries(solid, known)
+    boxes = np.array([geometry.box for _, geometry in faces])
+    centre = 0.5 * (boxes[:, 0].min(axis=0) + boxes[:, 1].max(axis=0))
+    total = error = 0.0
+    for face, geometry in faces:
+        term = _flux_term(face, geometry, centre)
+        if term is None:
+            return _spanwise_volume(solid)
+        total += term[0]
+        error += term[1]
+    volume = total / 3.0
+    if reference is None:
+        reference = _spanwise(solid).volume
+    if not abs(volume - reference) <= VOLUME_SANITY * abs(reference):
+        return _spanwise_volume(solid)
+    return SolidVolume(volume, "quadrature", error / 3.0)
+
+
+def _spanwise_volume(solid) -> SolidVolume:
+    pieces = _spanwise(solid)
+    return SolidVolume(pieces.volume, "gprop-spans", pieces.volume_change)
+
+
+def volume_gk(solid, eps: float = GK_EPS) -> float:
+    """``BRepGProp.VolumePropertiesGK`` of one solid: quick, good to about 1e-8 (validity checks)."""
+    g = GProp_GProps()
+    BRepGProp.VolumePropertiesGK_s(topo.to_topods(solid), g, eps)
+    return float(g.Mass())
+
+
+def props(shape: TopoDS_Shape) -> Props:
+    """Volume, area and centroid of ``shape``, each face and solid by its best rule (see the module).
+
+    The area is the sum of :func:`face_area` over the faces, the volume the sum of
+    :func:`solid_volume` over the solids (checked against the piece-wise GProp volume), the
+    centroid the piece-wise GProp one (:func:`_spanwise`).
+    """
+    shape = topo.to_topods(shape)
+    with_pieces = _spanwise(shape)
+    geometries = [evaluate.face_geometry(face) for face in topo.faces(shape)]
+    areas = [face_area(geometry) for geometry in geometries]
+    area = float(sum(a.area for a in areas))
+    area_error = float(sum(a.error for a in areas))
+    solids = topo.solids(shape)
+    if not solids:
+        return Props(None, area, with_pieces.centroid, area_error)
+    reference = with_pieces.volume if len(solids) == 1 else None
+    volumes = [solid_volume(solid, geometries, reference) for solid in solids]
+    return Props(float(sum(v.volume for v in volumes)), area, with_pieces.centroid, area_error,
+                 float(sum(v.error for v in volumes)))
 
 
 def solid_props(shape: TopoDS_Shape, whole: Props | None = None) -> list[Props]:

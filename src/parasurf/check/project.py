@@ -1,0 +1,225 @@
+"""Foot points of the samples on the B-rep: found in bulk, then measured by the kernel.
+
+From every sample point Q(u, v) to the nearest B-rep face. Foot points are found in bulk
+(:mod:`parasurf.kernel.evaluate`: closed form on planes, cylinders, cones, spheres and tori; a
+vectorized Newton iteration on the face's own B-spline / Bézier / revolution / extrusion
+geometry, seeded by the build's ``face_param`` when the shape has one face, else by the nearest
+point of a 65 x 65 grid on the face), then **re-evaluated by the kernel**
+(:func:`parasurf.kernel.distance.local_props`: point, normal, curvature at the foot
+parameters); the distance is measured from the kernel's point. Faces are pruned with their
+bounding boxes; faces of a type without a bulk evaluator are projected per point by OCP. Then:
+
+* a foot whose residual is not along the kernel normal (not a true foot point: a seam, a pole,
+  Newton not converged) and not clipped to the face boundary is re-projected by OCP's unseeded
+  projection on that face (:func:`reproject`);
+* every point still above the distance bound (a boundary foot, or a local minimum) is measured
+  against the whole shape, worst first, at most ``MAX_FALLBACK`` points (:func:`measure_failing`;
+  the rest keep their upper bound, counted in ``upper_bound``; ``max_distance`` is exact as the
+  worst point goes first);
+* an evenly spread subsample of ``OCP_SUBSAMPLE`` points is always re-projected unseeded by OCP
+  as an independent check (:func:`subsample`; where OCP finds a nearer foot its distance is taken).
+
+Every distance is therefore a distance to a point the kernel evaluated; the numpy evaluation
+only chooses parameters, so an error there can make a distance too large but never too small.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..kernel import distance as kernel_distance
+from ..kernel import evaluate, topo
+from ..tolerances import Tolerances
+from .sample import Samples
+
+__all__ = ["OCP_SUBSAMPLE", "MAX_FALLBACK", "Feet", "read_faces", "bulk", "evaluate_feet", "reproject",
+           "measure_failing", "subsample"]
+
+#: points sent to OCP's unseeded projection as an independent check of the bulk projection
+OCP_SUBSAMPLE = 16
+#: at most this many points get a per-point kernel fallback; the rest keep their upper bounds
+MAX_FALLBACK = 200
+
+
+@dataclass
+class Feet:
+    """The foot point of every sample (N of them) on the B-rep; each stage refines it in place.
+
+    Attributes
+    ----------
+    faces : list of FaceGeom
+        The B-rep's faces, read once.
+    face : (N,) int ndarray
+        Index of the face the foot lies on.
+    u, v : (N,) ndarray
+        The foot's parameters on that face.
+    clipped : (N,) bool ndarray
+        The foot was clipped to the face's boundary.
+    distance : (N,) ndarray
+        |Q - P|: after :func:`bulk` the numpy figure, from :func:`evaluate_feet` on the kernel's.
+    points, normals : (N, 3) ndarray
+        The kernel's point and unit normal at the foot (NaN normal where undefined).
+    gaussian, mean : (N,) ndarray
+        The kernel's K and H at the foot.
+    shape_measured : (N,) bool ndarray
+        The distance was measured against the whole shape (or a nearer OCP foot), not at the foot.
+    unsupported : list of int
+        Faces without a bulk evaluator, projected per point by OCP.
+    fallback, upper_bound, subsample, closer : int
+        Per-point kernel fallbacks made; points left with an upper bound; size of the OCP
+        subsample; subsample points where OCP found a nearer foot.
+    subsample_difference : float
+        Largest |OCP distance - distance| over the subsample.
+    """
+
+    faces: list
+    face: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    clipped: np.ndarray
+    distance: np.ndarray
+    points: np.ndarray | None = None
+    normals: np.ndarray | None = None
+    gaussian: np.ndarray | None = None
+    mean: np.ndarray | None = None
+    shape_measured: np.ndarray | None = None
+    unsupported: list = field(default_factory=list)
+    fallback: int = 0
+    upper_bound: int = 0
+    subsample: int = 0
+    closer: int = 0
+    subsample_difference: float = 0.0
+
+    def set_local(self, index: np.ndarray, local: kernel_distance.LocalProps) -> None:
+        """Store the kernel's point, normal and curvature at the feet ``index``."""
+        self.points[index], self.normals[index] = local.points, local.normals
+        self.gaussian[index], self.mean[index] = local.gaussian, local.mean
+
+
+def read_faces(shape) -> list:
+    """Every face of ``shape`` read for bulk evaluation (``evaluate.face_geometry``)."""
+    faces = [evaluate.face_geometry(face) for face in topo.faces(shape)]
+    if not faces:
+        raise ValueError("shape: the shape has no faces")
+    return faces
+
+
+def _seeds(samples: Samples, faces: list, face_param: Callable | None):
+    if face_param is None or len(faces) != 1:
+        return None
+    seeds = np.asarray(face_param(*samples.parameters()), dtype=float)
+    return seeds[..., 0], seeds[..., 1]
+
+
+def _project_per_point(face: evaluate.FaceGeom, points: np.ndarray):
+    """(distance, U, V, clipped) of OCP's projection of each point; inf where OCP finds no foot."""
+    found = [kernel_distance.project_on_face(face.surface, face.bounds, p) or (np.inf, 0.0, 0.0) for p in points]
+    return (np.array([f[0] for f in found]), np.array([f[1] for f in found]), np.array([f[2] for f in found]),
+            np.zeros(len(found), dtype=bool))
+
+
+def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: float) -> Feet:
+    """The nearest foot of every sample over all faces, nearest boxes first (numpy distances)."""
+    points, size, n = samples.points, samples.size, samples.points.shape[0]
+    seeds = _seeds(samples, faces, face_param)
+    feet = Feet(faces, np.full(n, -1), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.full(n, np.inf))
+    order = np.argsort([float(np.min(evaluate.box_distance(points, f.box))) for f in faces])
+    for k in order:
+        face = faces[k]
+        candidates = np.nonzero(evaluate.box_distance(points, face.box) <= feet.distance + bound)[0]
+        if candidates.size == 0:
+            continue
+        if face.evaluate is None:
+            # per-point OCP calls are slow: skip points already within the bound on another face
+            # (their verdict cannot change; the nearest face stays the one they lie on)
+            candidates = candidates[~(feet.distance[candidates] <= bound)]
+            feet.unsupported.append(int(k))
+            if candidates.size == 0:
+                continue
+            d, u, v, clip = _project_per_point(face, points[candidates])
+        else:
+            seed = None if seeds is None else (seeds[0][candidates], seeds[1][candidates])
+            u, v, d, clip, _ = evaluate.project(face, points[candidates], seed, size)
+        nearer = d < feet.distance[candidates]
+        index = candidates[nearer]
+        feet.distance[index], feet.face[index] = d[nearer], k
+        feet.u[index], feet.v[index], feet.clipped[index] = u[nearer], v[nearer], clip[nearer]
+    return feet
+
+
+def evaluate_feet(feet: Feet, samples: Samples) -> Feet:
+    """The kernel's point, normal and curvature at every foot; distances from the kernel's points."""
+    lost = feet.face < 0
+    if np.any(lost):
+        # no face produced a foot (unsupported faces where OCP found none): evaluate face 0 at
+        # its parameter centre, so that the distance is large and the global fallback decides
+        bounds = feet.faces[0].bounds
+        feet.face[lost] = 0
+        feet.u[lost], feet.v[lost] = 0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3])
+        feet.clipped[lost] = True
+    n = feet.face.size
+    feet.points, feet.normals = np.empty((n, 3)), np.full((n, 3), np.nan)
+    feet.gaussian, feet.mean = np.full(n, np.nan), np.full(n, np.nan)
+    for k in np.unique(feet.face):
+        index = np.nonzero(feet.face == k)[0]
+        feet.set_local(index, kernel_distance.local_props(feet.faces[k].surface, feet.u[index], feet.v[index]))
+    feet.distance = np.linalg.norm(samples.points - feet.points, axis=-1)
+    feet.shape_measured = np.zeros(n, dtype=bool)
+    return feet
+
+
+def reproject(feet: Feet, samples: Samples, tolerances: Tolerances) -> Feet:
+    """Re-project by OCP, on its face, every foot that is not a true foot point and not clipped."""
+    residual = samples.points - feet.points
+    with np.errstate(invalid="ignore"):
+        across = np.linalg.norm(residual - np.einsum("ij,ij->i", residual, feet.normals)[:, None] * feet.normals,
+                                axis=-1)
+    # a NaN normal counts as not verified
+    not_foot = ~(across <= tolerances.foot_residual * feet.distance + tolerances.rounding * samples.size)
+    for i in np.nonzero(not_foot & ~feet.clipped)[0]:
+        if feet.fallback >= MAX_FALLBACK:
+            break
+        feet.fallback += 1
+        face = feet.faces[feet.face[i]]
+        found = kernel_distance.project_on_face(face.surface, face.bounds, samples.points[i])
+        if found is not None and found[0] < feet.distance[i]:
+            feet.u[i], feet.v[i] = found[1], found[2]
+            feet.set_local(np.array([i]), kernel_distance.local_props(face.surface, feet.u[i:i + 1], feet.v[i:i + 1]))
+            feet.distance[i] = float(np.linalg.norm(samples.points[i] - feet.points[i]))
+    return feet
+
+
+def measure_failing(feet: Feet, samples: Samples, shape, bound: float, tolerances: Tolerances) -> Feet:
+    """Measure every point over ``bound`` against the whole shape, worst first (a boundary foot or a
+    local minimum may be too far); beyond ``MAX_FALLBACK`` fallbacks a point keeps its upper bound."""
+    failing = np.nonzero(feet.distance > bound)[0]
+    for i in failing[np.argsort(-feet.distance[failing])]:
+        if feet.fallback >= MAX_FALLBACK:
+            feet.upper_bound += 1
+            continue
+        feet.fallback += 1
+        d = kernel_distance.shape_distance(shape, samples.points[i])
+        if d < feet.distance[i] - tolerances.rounding * samples.size:
+            feet.distance[i] = d
+            feet.shape_measured[i] = True
+    return feet
+
+
+def subsample(feet: Feet, samples: Samples, tolerances: Tolerances) -> Feet:
+    """OCP's unseeded projection of an evenly spread subsample: an independent check of the feet."""
+    n = feet.face.size
+    chosen = np.unique(np.linspace(0, n - 1, min(OCP_SUBSAMPLE, n)).astype(int))
+    feet.subsample = int(chosen.size)
+    for i in chosen:
+        face = feet.faces[feet.face[i]]
+        found = kernel_distance.project_on_face(face.surface, face.bounds, samples.points[i])
+        if found is None:
+            continue
+        if found[0] < feet.distance[i] - tolerances.rounding * samples.size:
+            feet.closer += 1
+            feet.distance[i] = found[0]
+            feet.shape_measured[i] = True
+        feet.subsample_difference = max(feet.subsample_difference, abs(found[0] - feet.distance[i]))
+    return feet

@@ -1,0 +1,142 @@
+"""The analytic side of the cross-check: sample points, unit normals and curvature on a grid.
+
+Interior samples sit an irrational fraction of a cell off the uniform grid: a fitted B-rep
+interpolates the analytic surface at uniform (often dyadic) nodes, where it is exact by
+construction, so samples on those nodes would hide the fit's error between them. Samples on a
+possible crease (a breakpoint, or the seam of a direction that closes up) are marked: there the
+one-sided derivatives need not give the normal of the B-rep face the point lands on.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analytic import _validate, measure
+from ..analytic.base import Surface
+from ..analytic.differential import curvature_from_derivatives
+from ..tolerances import Tolerances
+
+__all__ = ["Samples", "sample", "sample_params", "samples_arg", "creases"]
+
+#: golden-section offset of the interior samples, -0.118 of a cell
+STAGGER = (3.0 - 5.0 ** 0.5) / 2.0 - 0.5
+#: samples per boundary line when testing whether a direction closes up
+_SEAM_SAMPLES = 17
+
+
+@dataclass(frozen=True)
+class Samples:
+    """The analytic surface at the check's N = n_u * n_v samples (flattened in C order).
+
+    Attributes
+    ----------
+    us, vs : (n_u,), (n_v,) ndarray
+        The sample parameters (:func:`sample_params`).
+    points : (N, 3) ndarray
+        Q(u, v).
+    normals : (N, 3) ndarray
+        Unit normals Q_u x Q_v / |Q_u x Q_v| (Eq. 6-13); not finite where degenerate.
+    degenerate : (N,) bool ndarray
+        The normal is undefined there (a pole, an apex).
+    mean, gaussian : (N,) ndarray
+        H and K (Eq. 6-45 to 6-48).
+    interior : (N,) bool ndarray
+        Not on the boundary of the parameter domain.
+    creases : (N,) bool ndarray
+        On a possible crease (:func:`creases`).
+    size : float
+        Bounding-box diagonal of the points.
+    """
+
+    us: np.ndarray
+    vs: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    degenerate: np.ndarray
+    mean: np.ndarray
+    gaussian: np.ndarray
+    interior: np.ndarray
+    creases: np.ndarray
+    size: float
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(n_u, n_v)."""
+        return self.us.size, self.vs.size
+
+    def parameters(self) -> tuple[np.ndarray, np.ndarray]:
+        """(u, v) of every sample, each (N,)."""
+        uu, vv = np.meshgrid(self.us, self.vs, indexing="ij")
+        return uu.ravel(), vv.ravel()
+
+
+def sample_params(lo: float, hi: float, n: int) -> np.ndarray:
+    """``n`` parameters over [lo, hi]: both ends, and interior points staggered off the uniform grid."""
+    t = np.linspace(0.0, 1.0, n)
+    t[1:-1] += STAGGER / (n - 1)
+    return lo + (hi - lo) * t
+
+
+def samples_arg(samples) -> tuple[int, int]:
+    """The grid ``samples`` as (n_u, n_v), each an integer >= 2, or ValueError naming ``samples``."""
+    if not isinstance(samples, (tuple, list)) or len(samples) != 2:
+        raise ValueError(f"samples: expected a pair (n_u, n_v) of integers >= 2, got {samples!r}")
+    return (_validate.integer("samples[0]", samples[0], minimum=2),
+            _validate.integer("samples[1]", samples[1], minimum=2))
+
+
+def _breakpoints(surface: Surface) -> tuple[list, list]:
+    # Surface.breakpoints() is the analytic layer's coming method; until then the measure's own.
+    method = getattr(type(surface), "breakpoints", None)
+    return method(surface) if method is not None else measure._surface_breaks(surface)
+
+
+def creases(surface: Surface, us: np.ndarray, vs: np.ndarray, tolerances: Tolerances) -> np.ndarray:
+    """Samples (flat, n_u * n_v) where the analytic surface may have a crease.
+
+    Those on a breakpoint (polyline vertex, knot) and, in a direction that closes up, on the
+    domain boundary (a closed polygon's first vertex).
+    """
+    bu, bv = _breakpoints(surface)
+    (u0, u1), (v0, v1) = surface.domain
+    eu, ev = tolerances.crease * max(1.0, u1 - u0), tolerances.crease * max(1.0, v1 - v0)
+    cu = np.zeros(us.shape, dtype=bool)
+    cv = np.zeros(vs.shape, dtype=bool)
+    for b in bu:
+        cu |= np.abs(us - b) <= eu
+    for b in bv:
+        cv |= np.abs(vs - b) <= ev
+    q_u = surface.grid(np.array([u0, u1]), np.linspace(v0, v1, _SEAM_SAMPLES))
+    q_v = surface.grid(np.linspace(u0, u1, _SEAM_SAMPLES), np.array([v0, v1]))
+    boundary = np.concatenate([q_u.reshape(-1, 3), q_v.reshape(-1, 3)])
+    tol = tolerances.crease * float(np.linalg.norm(np.ptp(boundary, axis=0)))
+    if np.max(np.linalg.norm(q_u[0] - q_u[1], axis=-1)) <= tol:
+        cu[[0, -1]] = True
+    if np.max(np.linalg.norm(q_v[:, 0] - q_v[:, 1], axis=-1)) <= tol:
+        cv[[0, -1]] = True
+    return (cu[:, None] | cv[None, :]).ravel()
+
+
+def sample(surface: Surface, grid: tuple[int, int], tolerances: Tolerances) -> Samples:
+    """The analytic surface on the staggered ``grid`` (n_u, n_v), with normals and curvature."""
+    (u0, u1), (v0, v1) = surface.domain
+    us, vs = sample_params(u0, u1, grid[0]), sample_params(v0, v1, grid[1])
+    points = surface.grid(us, vs).reshape(-1, 3)
+    derivatives = surface.grid_derivatives(us, vs)
+    normals = np.cross(derivatives.Qu, derivatives.Qv).reshape(-1, 3)
+    length = np.linalg.norm(normals, axis=-1)
+    if length.max() > 0:
+        degenerate = ~(length > tolerances.degenerate_normal * length.max())
+    else:
+        degenerate = np.ones(length.shape, bool)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        normals = normals / length[:, None]
+        curvature = curvature_from_derivatives(derivatives)
+    interior = np.zeros(grid, dtype=bool)
+    interior[1:-1, 1:-1] = True
+    size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+    if not size > 0:
+        raise ValueError("surface: all samples coincide; the surface has no size to check against")
+    return Samples(us, vs, points, normals, degenerate, np.asarray(curvature.H).ravel(),
+                   np.asarray(curvature.K).ravel(), interior.ravel(), creases(surface, us, vs, tolerances), size)

@@ -1,0 +1,80 @@
+"""The verdict: every criterion against its bound, one line of reason per failure.
+
+``passed`` needs a valid B-rep and every bound met (:mod:`parasurf.check.bounds`). The reasons
+come in a fixed order: validity, distance, area, volume, normal angle, curvature.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analytic.base import Surface
+from .bounds import Bounds
+from .measures import Areas, Volumes
+from .normals import NormalComparison
+from .project import MAX_FALLBACK, Feet
+from .sample import Samples
+from .validity import Validity
+
+__all__ = ["Verdict", "verdict", "check_notes"]
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """``passed``, and the reasons when not."""
+
+    passed: bool
+    reasons: list = field(default_factory=list)
+
+
+def _distance_reason(surface: Surface, samples: Samples, distances: np.ndarray, bound: float) -> str | None:
+    worst = float(np.max(distances))
+    if worst <= bound:
+        return None
+    i, j = divmod(int(np.argmax(distances)), samples.shape[1])
+    names = surface.param_names
+    return (f"max_distance {worst:.3g} exceeds {bound:.3g} ({worst / samples.size:.3g} of the size "
+            f"{samples.size:.6g}; worst at {names[0]}={samples.us[i]:.6g}, {names[1]}={samples.vs[j]:.6g})")
+
+
+def _measure_reasons(areas: Areas, volumes: Volumes, bounds: Bounds) -> list[str]:
+    out = []
+    if areas.error is not None and not areas.error <= bounds.area_rel:
+        out.append(f"area: analytic {areas.analytic:.12g}, B-rep {areas.brep:.12g} (faces {areas.carrying}): "
+                   f"relative error {areas.error:.3g} exceeds {bounds.area_rel:.3g}")
+    if volumes.error is not None and not volumes.error <= bounds.volume_rel:
+        out.append(f"volume: analytic {volumes.analytic:.12g}, B-rep {volumes.brep:.12g}: "
+                   f"relative error {volumes.error:.3g} exceeds {bounds.volume_rel:.3g}")
+    return out
+
+
+def _normal_reasons(normals: NormalComparison, bounds: Bounds) -> list[str]:
+    out = []
+    if normals.max_angle is not None and not normals.max_angle <= bounds.normal_angle:
+        out.append(f"max_normal_angle {normals.max_angle:.3g} rad exceeds {bounds.normal_angle:.3g}")
+    if normals.max_curvature is not None and not normals.max_curvature <= bounds.curvature:
+        out.append(f"max_curvature_error {normals.max_curvature:.3g} exceeds {bounds.curvature:.3g}")
+    return out
+
+
+def verdict(surface: Surface, samples: Samples, feet: Feet, bounds: Bounds, normals: NormalComparison,
+            areas: Areas, volumes: Volumes, validity: Validity) -> Verdict:
+    """Every criterion against its bound."""
+    reasons = list(validity.reasons)
+    distance = _distance_reason(surface, samples, feet.distance, bounds.distance)
+    reasons += [distance] if distance is not None else []
+    reasons += _measure_reasons(areas, volumes, bounds) + _normal_reasons(normals, bounds)
+    return Verdict(bool(validity.valid and not reasons), reasons)
+
+
+def check_notes(feet: Feet) -> list[str]:
+    """What the check has to say about how it measured (appended to the build's notes)."""
+    notes = []
+    if feet.unsupported:
+        kinds = ", ".join(sorted({feet.faces[k].kind for k in feet.unsupported}))
+        notes.append(f"faces {feet.unsupported} have no bulk evaluator ({kinds}): projected per point by OCP")
+    if feet.upper_bound:
+        notes.append(f"{feet.upper_bound} points kept an upper-bound distance (more than {MAX_FALLBACK} "
+                     "needed a per-point kernel fallback)")
+    return notes
