@@ -12,12 +12,12 @@ import sys
 import numpy as np
 import pytest
 
-from parasurf.analytic import transforms
+from parasurf.analytic import measure, transforms
 from parasurf.analytic.base import Curve
 from parasurf.analytic.curves import Ellipse, Line, Polyline
 from parasurf.analytic.solids import SolidMeasures, solid_measures
 from parasurf.analytic.splines import BSplineCurve
-from parasurf.analytic.surfaces.quadrics import Cone, Cylinder, Sphere, Torus
+from parasurf.analytic.surfaces.quadrics import Cone, Cylinder, HyperboloidOneSheet, Sphere, Torus
 from parasurf.analytic.surfaces.revolution import Revolution
 from parasurf.analytic.surfaces.ruled import Bilinear, Ruled
 from parasurf.analytic.surfaces.sweep import PathSweep, Sweep
@@ -46,6 +46,51 @@ class Helix(Curve):
         xy = [(c, sn), (-sn, c), (-c, -sn), (sn, -c), (c, sn)][n]
         z = self.b * s if n == 0 else (self.b + 0 * s if n == 1 else 0 * s)
         return np.stack([self.a * xy[0], self.a * xy[1], z], -1)
+
+
+class Loop(Curve):
+    """A closed non-planar loop; sin(k s + phase) terms, exact derivatives to order 3.
+
+    [R cos s, R sin s + 0.15 R sin 2s, h sin 2s + g cos 3s]: curvature at most ~0.57 for
+    R, h, g = 6, 2, 1, and a rotation-minimizing frame that comes back turned (holonomy).
+    """
+
+    max_derivative = 3
+
+    def __init__(self, big, h, g):
+        self.big, self.h, self.g = big, h, g
+
+    @property
+    def domain(self):
+        return (0.0, 2 * PI)
+
+    def _evaluate(self, s):
+        return self._derivative(s, 0)
+
+    def _derivative(self, s, n):
+        def wave(k, phase):                      # d^n/ds^n sin(k s + phase)
+            return k ** n * np.sin(k * s + phase + n * PI / 2)
+        big = self.big
+        return np.stack([big * wave(1, PI / 2), big * wave(1, 0) + 0.15 * big * wave(2, 0),
+                         self.h * wave(2, 0) + self.g * wave(3, PI / 2)], -1)
+
+
+def arc_length(path, breaks, panels=8):
+    """∫ |C'| ds by 40-point Gauss-Legendre on ``panels`` panels per span between ``breaks``."""
+    x, w = np.polynomial.legendre.leggauss(40)
+    total = 0.0
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        cuts = np.linspace(a, b, panels + 1)
+        for c, d in zip(cuts[:-1], cuts[1:]):
+            s = 0.5 * (c + d) + 0.5 * (d - c) * x
+            total += 0.5 * (d - c) * w @ np.linalg.norm(path.derivative(s, 1), axis=-1)
+    return total
+
+
+def tube_side(tube, path):
+    """The side of a tube's normal that points away from its path."""
+    d = tube.derivatives(0.3, 0.4)
+    return "outside" if float(np.cross(d.Qu, d.Qv) @ (tube.evaluate(0.3, 0.4) - path.evaluate(0.4))) > 0 else "inside"
 
 
 def circle(r, centre, e1, e2):
@@ -101,7 +146,9 @@ def test_revolved_glass_with_a_hollow(angle):
     ri = ro - wall
     profile = Polyline([[0, 0], [0, ro], [height, ro], [height, ri], [bottom, ri], [bottom, 0]])
     full_v = PI * ro ** 2 * height - PI * ri ** 2 * (height - bottom)
-    full_a = PI * ro ** 2 + 2 * PI * ro * height + PI * (ro ** 2 - ri ** 2) + 2 * PI * ri * (height - bottom) + PI * ri ** 2
+    # bottom disc, outer wall, rim annulus, inner wall, hollow's floor
+    full_a = (PI * ro ** 2 + 2 * PI * ro * height + PI * (ro ** 2 - ri ** 2) + 2 * PI * ri * (height - bottom)
+              + PI * ri ** 2)
     meridian = ro * height - ri * (height - bottom)
     caps = 0.0 if angle == 2 * PI else 2 * meridian
     check(solid_measures(Revolution(profile, angle=angle), solid=True),
@@ -129,6 +176,14 @@ def test_cylinder_and_apex_cone_closed_forms():
     m = solid_measures(Cone(0.0, r, length), solid=True)
     check(m, PI * r * r * length / 3, PI * r * math.hypot(r, length) + PI * r * r)
     assert [p.name for p in m.parts] == ["lateral", "end disc t = 1"]
+
+
+def test_hyperboloid_of_one_sheet_gets_its_end_discs():
+    # rho^2 = 1 + (x - 1)^2 on x in [0, 2]: V = pi (2 + 2/3), discs of rho^2 = 2 at both ends
+    hyper = HyperboloidOneSheet((0, 1, -1), (2, 1, 1))
+    m = solid_measures(hyper, solid=True)
+    assert close(m.volume, PI * 8 / 3)
+    assert close(m.area, measure.area(hyper) + 2 * PI * 2)
 
 
 def test_similarity_and_affine_maps():
@@ -234,22 +289,32 @@ def test_negative_thickness_takes_the_other_side():
 
 def test_tube_along_a_3d_bspline_solid_and_walled():
     path = BSplineCurve([[0, 0, 0], [10, 0, 0], [20, 10, 5], [30, 10, 15], [40, 0, 20], [50, 0, 20]])
-    x, w = np.polynomial.legendre.leggauss(40)
-    length = 0.0                                  # arc length, 8 Gauss panels per knot span
-    for a, b in zip(np.unique(path.knots)[:-1], np.unique(path.knots)[1:]):
-        for c, d in zip(np.linspace(a, b, 9)[:-1], np.linspace(a, b, 9)[1:]):
-            s = 0.5 * (c + d) + 0.5 * (d - c) * x
-            length += 0.5 * (d - c) * w @ np.linalg.norm(path.derivative(s, 1), axis=-1)
+    length = arc_length(path, np.unique(path.knots))
     e0 = path.derivative(0.0, 1) / np.linalg.norm(path.derivative(0.0, 1))
     e1 = np.cross(e0, [0.0, 0.0, 1.0])
     e1 /= np.linalg.norm(e1)
     r, t = 2.0, 1.5
     tube = PathSweep(circle(r, path.evaluate(0.0), e1, np.cross(e0, e1)), path, frame="rmf")
     check(solid_measures(tube), PI * r * r * length, 2 * PI * r * length + 2 * PI * r * r)
-    d = tube.derivatives(0.3, 0.4)
-    side = "outside" if float(np.cross(d.Qu, d.Qv) @ (tube.evaluate(0.3, 0.4) - path.evaluate(0.4))) > 0 else "inside"
-    check(solid_measures(tube, thickness=t, side=side), PI * ((r + t) ** 2 - r * r) * length,
+    check(solid_measures(tube, thickness=t, side=tube_side(tube, path)), PI * ((r + t) ** 2 - r * r) * length,
           2 * PI * (2 * r + t) * length + 2 * PI * ((r + t) ** 2 - r * r))
+
+
+def test_closed_tube_whose_frame_comes_back_turned_has_no_caps():
+    path = Loop(6.0, 2.0, 1.0)
+    length = arc_length(path, np.linspace(0, 2 * PI, 33), panels=1)
+    e0 = path.derivative(0.0, 1) / np.linalg.norm(path.derivative(0.0, 1))
+    e1 = np.cross(e0, [0.0, 0.0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    r, t = 0.8, 0.3
+    tube = PathSweep(circle(r, path.evaluate(0.0), e1, np.cross(e0, e1)), path, frame="rmf")
+    ends = tube.grid(np.linspace(0, 2 * PI, 5), [0.0, 2 * PI])
+    assert np.linalg.norm(ends[:, 0] - ends[:, 1], axis=-1).max() > 1e-3       # the section came back turned
+    m = solid_measures(tube)
+    check(m, PI * r * r * length, 2 * PI * r * length)
+    assert [p.name for p in m.parts] == ["lateral"]
+    check(solid_measures(tube, thickness=t, side=tube_side(tube, path)), PI * ((r + t) ** 2 - r * r) * length,
+          2 * PI * (2 * r + t) * length)
 
 
 # -- refusals and the solid decision ----------------------------------------------------------

@@ -20,13 +20,15 @@ from __future__ import annotations
 import functools
 import math
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
 from . import _validate, differential, quadrature
-from .base import Surface, TransformedSurface
+from ._types import FloatArray
+from .base import Derivatives, Surface, TransformedSurface
 from .surfaces.quadrics import Cone, Cylinder
 from .surfaces.revolution import Revolution
 
@@ -42,6 +44,13 @@ _GEOM_TOL = 1e-9
 _REACH_SAMPLES = 257
 #: the offset interval per unit thickness, by side (material along +n for "outside")
 SIDES = {"outside": (0.0, 1.0), "inside": (-1.0, 0.0), "both": (-0.5, 0.5)}
+
+_Range = tuple[float, float]
+_Breaks = tuple[list[float], list[float]]
+#: an integrand on quadrature nodes: f(ts) -> (m, n) or f(us, vs) -> (m, nu, nv)
+_Integrand = Callable[..., FloatArray]
+#: integrals (m,) -> the figures whose convergence ends the refinement
+_Reduce = Callable[[FloatArray], Any]
 
 
 @dataclass(frozen=True)
@@ -91,19 +100,21 @@ class SolidMeasures:
     offsets: tuple[float, float] | None = None
 
 
-def _measures(volume, parts, errors, method, offsets=None) -> SolidMeasures:
+def _measures(volume: float, parts: Sequence[FaceMeasure], errors: float, method: str,
+              offsets: tuple[float, float] | None = None) -> SolidMeasures:
     parts = tuple(parts)
     area = math.fsum(p.area for p in parts)
     return SolidMeasures(float(volume), float(area), parts, float(errors), method, offsets)
 
 
 # -- quadrature ----------------------------------------------------------------
-def _start(breaks) -> int:
+def _start(breaks: Sequence[float]) -> int:
     # one panel per span where there are many spans, else enough for 4 panels
     return 1 if len(breaks) >= 3 else max(2, -(-4 // (len(breaks) + 1)))
 
 
-def _grid_integrals(f, ranges, breaks, panels) -> np.ndarray:
+def _grid_integrals(f: _Integrand, ranges: Sequence[_Range], breaks: Sequence[Sequence[float]],
+                    panels: Sequence[int]) -> FloatArray:
     """Integrals of f on the composite rule, (m,): f(ts) gives (m, n) in 1-D, f(us, vs) (m, nu, nv) in 2-D."""
     rules = [quadrature.rule(lo, hi, b, p) for (lo, hi), b, p in zip(ranges, breaks, panels)]
     if len(rules) == 1:
@@ -117,7 +128,8 @@ def _grid_integrals(f, ranges, breaks, panels) -> np.ndarray:
     return np.asarray(total, dtype=float)
 
 
-def _integrate(f, ranges, breaks, reduce: Callable, rtol: float, what: str):
+def _integrate(f: _Integrand, ranges: Sequence[_Range], breaks: Sequence[Sequence[float]], reduce: _Reduce,
+               rtol: float, what: str) -> tuple[FloatArray, FloatArray, float]:
     """Integrals of ``f`` over ``ranges`` (one or two directions), refined until ``reduce(integrals)`` settles.
 
     :func:`parasurf.analytic.quadrature.refine` doubles the panels per span of each direction
@@ -126,11 +138,11 @@ def _integrate(f, ranges, breaks, reduce: Callable, rtol: float, what: str):
     (integrals (m,), figures (k,), error), the error the relative change of the figures at
     the last doubling (NaN if the budget allowed none).
     """
-    def estimate(*panels):
+    def estimate(*panels: int) -> tuple[FloatArray, FloatArray]:
         ints = _grid_integrals(f, ranges, breaks, panels)
         return ints, np.asarray(reduce(ints), dtype=float)
 
-    def change(old, new) -> float:
+    def change(old: tuple[FloatArray, FloatArray], new: tuple[FloatArray, FloatArray]) -> float:
         return _relative(np.abs(new[1] - old[1]), new[1])
 
     (ints, fig), conv = quadrature.refine(estimate, [_start(b) for b in breaks], [len(b) + 1 for b in breaks],
@@ -141,7 +153,8 @@ def _integrate(f, ranges, breaks, reduce: Callable, rtol: float, what: str):
     return ints, fig, conv.error
 
 
-def _line_integrals(f, lo: float, hi: float, breaks, reduce, rtol: float, what: str):
+def _line_integrals(f: _Integrand, lo: float, hi: float, breaks: Sequence[float], reduce: _Reduce, rtol: float,
+                    what: str) -> tuple[FloatArray, FloatArray, float]:
     """1-D :func:`_integrate`: f(ts) returns (m, len(ts))."""
     return _integrate(f, ((lo, hi),), (breaks,), reduce, rtol, what)
 
@@ -152,26 +165,22 @@ def _breaks(surface: Surface) -> tuple[list[float], list[float]]:
     return [float(x) for x in bu], [float(x) for x in bv]
 
 
-def _relative(errors, figures) -> float:
+def _relative(errors: Any, figures: Any) -> float:
     figures = np.maximum(np.abs(np.asarray(figures, dtype=float)), 1e-300)
     return float(np.max(np.asarray(errors, dtype=float) / figures))
 
 
 # -- geometry helpers ----------------------------------------------------------
-def _size(points: np.ndarray) -> float:
+def _size(points: FloatArray) -> float:
     pts = points.reshape(-1, 3)
     return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
 
 
-def _dot(a, b):
-    return np.einsum("...i,...i->...", a, b)
+def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
+    return np.asarray(np.einsum("...i,...i->...", a, b), dtype=np.float64)
 
 
-def _unit(a):
-    return a / np.linalg.norm(a, axis=-1, keepdims=True)
-
-
-def _plane_deviation(points: np.ndarray) -> float:
+def _plane_deviation(points: FloatArray) -> float:
     """Largest distance of ``points`` (n, 3) from their best-fit plane."""
     centred = points - points.mean(axis=0)
     _, _, vt = np.linalg.svd(centred, full_matrices=False)
@@ -193,28 +202,28 @@ class _Edge:
     sign: float
     name: str
 
-    def params(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def params(self, s: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(u, v) of the edge points at edge parameters ``s``."""
         c = np.full(s.shape, self.value)
         return (c, s) if self.fixed == 0 else (s, c)
 
-    def span(self, surface: Surface, breaks) -> tuple[tuple[float, float], list[float]]:
+    def span(self, surface: Surface, breaks: _Breaks) -> tuple[_Range, list[float]]:
         """Parameter interval and interior breakpoints along the edge."""
         run = 1 - self.fixed
         return surface.domain[run], list(breaks[run])
 
-    def jet(self, surface: Surface, s: np.ndarray):
+    def jet(self, surface: Surface, s: FloatArray) -> tuple[FloatArray, Derivatives, FloatArray]:
         """Points, derivatives and tangent d/ds of the edge at ``s``."""
         u, v = self.params(s)
         d = surface.derivatives(u, v)
         return surface.evaluate(u, v), d, (d.Qv if self.fixed == 0 else d.Qu)
 
 
-def _same(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+def _same(a: FloatArray, b: FloatArray, tol: float) -> bool:
     return bool(np.max(np.linalg.norm(a - b, axis=-1)) <= tol)
 
 
-def _is_point(a: np.ndarray, tol: float) -> bool:
+def _is_point(a: FloatArray, tol: float) -> bool:
     return _same(a, a.mean(axis=0), tol)
 
 
@@ -231,18 +240,45 @@ def _open_edges(surface: Surface) -> tuple[list[_Edge], float]:
     size = _size(q)
     tol = _GEOM_TOL * max(size, 1e-300)
     nu, nv = surface.param_names
-    edges = []
+    edges: list[_Edge] = []
     for fixed, (e0, e1), (lo, hi), name in ((0, (q[0], q[-1]), (u0, u1), nu), (1, (q[:, 0], q[:, -1]), (v0, v1), nv)):
         if _same(e0, e1, tol) or _same(e0, e1[::-1], tol):
             continue
-        for e, value, sign in ((e0, lo, 1.0 - 2 * (fixed == 0)), (e1, hi, 2.0 * (fixed == 0) - 1.0)):
-            if not (_is_point(e, tol) or _same(e, e[::-1], tol)):
-                edges.append(_Edge(fixed, value, sign, f"{name} = {value:g}"))
+        pair = [_Edge(fixed, value, sign, f"{name} = {value:g}")
+                for e, value, sign in ((e0, lo, 1.0 - 2 * (fixed == 0)), (e1, hi, 2.0 * (fixed == 0) - 1.0))
+                if not (_is_point(e, tol) or _same(e, e[::-1], tol))]
+        if len(pair) == 2 and _same_point_set(surface, pair[0], pair[1], tol):
+            continue
+        edges.extend(pair)
     return edges, size
 
 
+def _same_point_set(surface: Surface, a: _Edge, b: _Edge, tol: float) -> bool:
+    """Whether edge b runs over the curve of edge a, parametrised differently.
+
+    A sweep along a closed non-planar path with a rotation-minimizing frame comes back with
+    its section turned (the frame's holonomy): the surface is closed there, although the
+    end edges differ point by point. Each of 65 points of b is projected onto a (nearest
+    of ``_EDGE_SAMPLES`` samples, then Newton steps on |gamma_a(s) - p|^2).
+    """
+    lo, hi = surface.domain[1 - a.fixed]
+    grid = np.linspace(lo, hi, _EDGE_SAMPLES)
+    pa = surface.evaluate(*a.params(grid))
+    pb = surface.evaluate(*b.params(np.linspace(lo, hi, 65)))
+    s = grid[np.argmin(np.linalg.norm(pb[:, None, :] - pa[None, :, :], axis=-1), axis=1)]
+    for _ in range(8):
+        q, d, tangent = a.jet(surface, s)
+        r = q - pb
+        slope = _dot(tangent, tangent) + _dot(r, d.Qvv if a.fixed == 0 else d.Quu)
+        step = np.where(slope > 0, _dot(r, tangent) / np.where(slope > 0, slope, 1.0), 0.0)
+        s = np.clip(s - step, lo, hi)
+    gap = np.linalg.norm(surface.evaluate(*a.params(s)) - pb, axis=-1)
+    return bool(gap.max() <= tol)
+
+
 # -- capped and closed surfaces: the divergence theorem ------------------------------
-def _cap(surface: Surface, edge: _Edge, breaks, centre: np.ndarray, size: float, rtol: float):
+def _cap(surface: Surface, edge: _Edge, breaks: _Breaks, centre: FloatArray, size: float,
+         rtol: float) -> tuple[FaceMeasure, float, float]:
     """The planar cap bounded by ``edge``: (FaceMeasure, its flux (p - c) . a, relative error).
 
     The vector area a = 1/2 ∮ (gamma - p) x dgamma of the edge curve gamma, traversed
@@ -262,9 +298,9 @@ def _cap(surface: Surface, edge: _Edge, breaks, centre: np.ndarray, size: float,
                          "so it cannot be capped with a planar face")
     p = pts.mean(axis=0)
 
-    def f(s):
+    def f(s: FloatArray) -> FloatArray:
         q, _, tangent = edge.jet(surface, s)
-        return 0.5 * np.cross(q - p, tangent).T
+        return np.asarray(0.5 * np.cross(q - p, tangent).T, dtype=np.float64)
 
     vec, fig, err = _line_integrals(f, lo, hi, brk, lambda a: [np.linalg.norm(a)], rtol, f"cap {edge.name}")
     a = -edge.sign * vec
@@ -291,7 +327,7 @@ def _capped_generic(surface: Surface, caps: bool, rtol: float) -> SolidMeasures:
         flux += cap_flux
         errs.append(err)
 
-    def f(us, vs):
+    def f(us: FloatArray, vs: FloatArray) -> FloatArray:
         d = surface.grid_derivatives(us, vs)
         n = np.cross(d.Qu, d.Qv)
         return np.stack([np.linalg.norm(n, axis=-1), _dot(surface.grid(us, vs) - centre, n)])
@@ -364,7 +400,7 @@ def _meridian(rev: Revolution) -> _Meridian:
     return _Meridian(coplanar, crossing, closed, radial, ends, tol)
 
 
-def _profile_integrals(rev: Revolution, mer: _Meridian, rtol: float):
+def _profile_integrals(rev: Revolution, mer: _Meridian, rtol: float) -> tuple[FloatArray, FloatArray, float]:
     """∫ rho^2 z' dt, ∫ rho z' dt and ∫ sqrt(rho^2 z'^2 + (w . w' - z z')^2) dt over the profile.
 
     w = P - a0, z = w . d its axial and rho its radial coordinate (signed, in the half-plane,
@@ -375,7 +411,7 @@ def _profile_integrals(rev: Revolution, mer: _Meridian, rtol: float):
     """
     a, d = rev.axis_point, rev.axis_direction
 
-    def f(t):
+    def f(t: FloatArray) -> FloatArray:
         w = rev.profile.evaluate(t) - a
         dw = rev.profile.derivative(t, 1)
         z, dz = w @ d, dw @ d
@@ -431,7 +467,7 @@ def _capped_revolution(surface: Revolution, caps: bool, rtol: float) -> SolidMea
     return _measures(0.5 * angle * float(fig[0]), parts + ends, err, "pappus")
 
 
-def _open_closed_form(surface) -> ValueError:
+def _open_closed_form(surface: Surface) -> ValueError:
     return ValueError(f"surface: a {type(surface).__name__} is open at both ends; pass caps=True to close it "
                       "with its end discs")
 
@@ -493,9 +529,10 @@ def _check_reach(surface: Surface, thickness: float, side: str, taus: tuple[floa
                      f"the centre of curvature and fold), got {thickness:g}")
 
 
-def _sheet_integrals(surface: Surface, breaks, taus, rtol: float):
+def _sheet_integrals(surface: Surface, breaks: _Breaks, taus: _Range,
+                     rtol: float) -> tuple[FloatArray, FloatArray, float]:
     """∬ [1, H, K] |Q_u x Q_v| du dv (Eq. 6-47, 6-48), converged on the volume and the two sheets."""
-    def f(us, vs):
+    def f(us: FloatArray, vs: FloatArray) -> FloatArray:
         d = surface.grid_derivatives(us, vs)
         c = differential.curvature_from_derivatives(d)
         w = np.linalg.norm(np.cross(d.Qu, d.Qv), axis=-1)
@@ -505,7 +542,7 @@ def _sheet_integrals(surface: Surface, breaks, taus, rtol: float):
     return _integrate(f, surface.domain, breaks, lambda i: _steiner_figures(i, taus), rtol, "Steiner")
 
 
-def _steiner_figures(integrals, taus) -> list[float]:
+def _steiner_figures(integrals: FloatArray, taus: _Range) -> list[float]:
     """[V, A(tau0), A(tau1)] from A0 = ∬ dA, M = ∬ H dA, G = ∬ K dA.
 
     V = ∬ ∫_tau0^tau1 (1 - 2 H tau + K tau^2) dtau dA = A0 D1 - M D2 + G D3 / 3 with
@@ -518,7 +555,7 @@ def _steiner_figures(integrals, taus) -> list[float]:
     return [vol] + [a0 - 2.0 * m * t + g * t * t for t in taus]
 
 
-def _rim(surface: Surface, edge: _Edge, breaks, taus, rtol: float):
+def _rim(surface: Surface, edge: _Edge, breaks: _Breaks, taus: _Range, rtol: float) -> tuple[FaceMeasure, float]:
     """Area of the ruled strip Q(s) + tau n(s), tau in [tau0, tau1], along an open edge.
 
     Its area element is |d/ds (Q + tau n)| ds dtau: d/ds (Q + tau n) = gamma' + tau n' is
@@ -528,7 +565,7 @@ def _rim(surface: Surface, edge: _Edge, breaks, taus, rtol: float):
     """
     (lo, hi), brk = edge.span(surface, breaks)
 
-    def f(ss, ts):
+    def f(ss: FloatArray, ts: FloatArray) -> FloatArray:
         _, d, tangent = edge.jet(surface, ss)
         big = np.cross(d.Qu, d.Qv)
         length = np.linalg.norm(big, axis=-1, keepdims=True)
@@ -538,7 +575,8 @@ def _rim(surface: Surface, edge: _Edge, breaks, taus, rtol: float):
         else:
             dbig = np.cross(d.Quu, d.Qv) + np.cross(d.Qu, d.Quv)
         dn = (dbig - n * _dot(n, dbig)[:, None]) / length
-        return np.linalg.norm(tangent[:, None, :] + ts[None, :, None] * dn[:, None, :], axis=-1)[None]
+        strip = tangent[:, None, :] + ts[None, :, None] * dn[:, None, :]
+        return np.asarray(np.linalg.norm(strip, axis=-1)[None], dtype=np.float64)
 
     _, fig, err = _integrate(f, ((lo, hi), taus), (brk, []), lambda i: i, rtol, f"rim {edge.name}")
     return FaceMeasure(f"rim strip {edge.name}", float(fig[0])), err
@@ -562,7 +600,8 @@ def _thickened(surface: Surface, thickness: float, side: str, rtol: float) -> So
 
 
 # -- the entry point ----------------------------------------------------------------
-def solid_measures(surface: Surface, *, solid="auto", thickness=None, side: str = "outside", caps: bool = True,
+def solid_measures(surface: Surface, *, solid: bool | str = "auto", thickness: float | None = None,
+                   side: str = "outside", caps: bool = True,
                    rtol: float = RTOL) -> SolidMeasures | None:
     """Volume and boundary area of the solid parasurf makes from ``surface``, from the formulas.
 
@@ -618,7 +657,7 @@ def solid_measures(surface: Surface, *, solid="auto", thickness=None, side: str 
         raise ValueError(f"solid: expected True, 'auto' or False, got {solid!r}")
     if not (isinstance(side, str) and side in SIDES):
         raise ValueError(f"side: expected one of {', '.join(map(repr, SIDES))}, got {side!r}")
-    if not isinstance(caps, (bool, np.bool_)):
+    if not isinstance(caps, bool | np.bool_):
         raise ValueError(f"caps: expected True or False, got {caps!r}")
     rtol = _validate.scalar("rtol", rtol, positive=True)
     if thickness is not None:
