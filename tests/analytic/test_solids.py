@@ -333,6 +333,21 @@ def test_thickness_limit_depends_on_the_side():
     assert close(solid_measures(cyl, thickness=30.0, side=away).volume, PI * (33.0 ** 2 - 9.0) * 5.0)
 
 
+def test_creased_sheet_is_refused_but_a_spline_knot_is_not():
+    low = Polyline([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], closed=True)
+    high = Polyline([[-2, -2, 3], [2, -2, 3], [2, 2, 3], [-2, 2, 3]], closed=True)
+    with pytest.raises(ValueError, match=r"^thickness: the sheet has a crease along w = 0.25 "):
+        solid_measures(Ruled(low, high), thickness=0.1)
+    # a cubic B-spline on one line (interior knots, C2 there) revolved: a cylinder of radius r
+    r, length, t = 2.0, 6.0, 0.4
+    profile = BSplineCurve([[0, r], [1, r], [2.5, r], [4, r], [5, r], [length, r]])
+    assert len(profile.breakpoints()) > 0
+    wall = Revolution(profile)
+    side = "outside" if outward(wall, 0.5, 0.5, np.array([1.0, 0, 0])) else "inside"
+    check(solid_measures(wall, thickness=t, side=side), PI * ((r + t) ** 2 - r ** 2) * length,
+          2 * PI * (2 * r + t) * length + 2 * PI * ((r + t) ** 2 - r ** 2))
+
+
 def test_what_bounds_no_solid():
     open_sweep = Sweep.translation(Line((0, 0, 0), (1, 0, 0)), (0, 0, 2))
     with pytest.raises(ValueError, match="not a closed curve"):

@@ -1,19 +1,16 @@
 """Volume and area of the closed solids parasurf builds, from the formulas, never from a B-rep.
 
-Three families, each measured the way its geometry is defined (the derivations are in the
-function docstrings):
+* Solids of revolution, any angle (capped): Pappus over the meridian region closed by the axis;
+  cylinders and cone frusta in closed form.
+* Surfaces closed in one direction whose open edges are closed planar curves (sweeps, path
+  sweeps, ruled lofts of closed sections), and closed surfaces: the divergence theorem over the
+  analytic surface plus the planar caps.
+* Sheets thickened by t: Steiner's formula from the text's H and K (Eq. 6-45 to 6-48) for the
+  volume and the offset sheets, plus the ruled rim strips along the open edges.
 
-* capped solids of revolution, any angle: Pappus over the meridian region closed by the axis;
-  cylinders and cone frusta in closed form;
-* surfaces closed in one parameter direction whose two open edges are closed planar curves
-  (sweeps and path sweeps of a closed profile, ruled lofts between closed sections), and closed
-  surfaces: the divergence theorem over the analytic surface plus the planar caps;
-* open or closed sheets thickened by t: Steiner's formula from the text's H and K
-  (Eq. 6-45 to 6-48) for the volume and the offset sheets, plus the ruled rim strips.
-
-Quadrature: composite Gauss-Legendre (:mod:`parasurf.analytic.quadrature`), panels aligned with the
-surface's breakpoints (``Surface.breakpoints()``), doubled per direction until
-the measured figures change by at most ``rtol``. numpy only.
+Each figure is a composite Gauss-Legendre quadrature (:mod:`parasurf.analytic.quadrature`) on
+panels aligned with ``Surface.breakpoints()``, refined until it changes by at most ``rtol``,
+so the cross-check can hold a B-rep to it. numpy only.
 """
 from __future__ import annotations
 
@@ -231,13 +228,14 @@ def _open_edges(surface: Surface) -> tuple[list[_Edge], float]:
     """The open, non-degenerate boundary edges of ``surface`` and its size (sample bounding box).
 
     A pair of opposite edges is no boundary when the edges are glued (same curve, either
-    direction: a seam) or both fold onto themselves; a single edge is none when it collapses
-    to a point (a pole) or folds onto itself. Decided on ``_EDGE_SAMPLES`` samples per edge
-    against ``_GEOM_TOL`` of the size.
+    direction: a seam), trace the same curve parametrised differently, or both fold onto
+    themselves; a single edge is none when it collapses to a point (a pole) or folds onto
+    itself. Decided on ``_EDGE_SAMPLES`` samples per edge against ``_GEOM_TOL`` of the
+    surface's extent.
     """
     (u0, u1), (v0, v1) = surface.domain
     q = surface.grid(np.linspace(u0, u1, _EDGE_SAMPLES), np.linspace(v0, v1, _EDGE_SAMPLES))
-    size = _size(q)
+    size = surface.extent()
     tol = _GEOM_TOL * max(size, 1e-300)
     nu, nv = surface.param_names
     edges: list[_Edge] = []
@@ -529,6 +527,31 @@ def _check_reach(surface: Surface, thickness: float, side: str, taus: tuple[floa
                      f"the centre of curvature and fold), got {thickness:g}")
 
 
+def _check_creases(surface: Surface, breaks: _Breaks) -> None:
+    """Refuse a sheet whose unit normal jumps across a breakpoint line (a crease).
+
+    Steiner's formula integrates smooth offsets; at a crease the offsets of the two sides
+    part or overlap by a wedge that depends on how the builder joins them (arc, mitre), so
+    the sheet's figure would not be the solid's. The normals just before and after each
+    interior breakpoint (1e-9 of the domain away, 65 points along it) are compared; a
+    smooth surface turns there by ~1e-9 x curvature x size, a crease by its angle.
+    """
+    for axis in (0, 1):
+        lo, hi = surface.domain[axis]
+        across = np.linspace(*surface.domain[1 - axis], 65)
+        for b in breaks[axis]:
+            normals = []
+            for x in (b - 1e-9 * (hi - lo), b + 1e-9 * (hi - lo)):
+                at = np.full(across.shape, x)
+                normals.append(surface.normal(*((at, across) if axis == 0 else (across, at))))
+            cosines = np.clip(_dot(normals[0], normals[1]), -1.0, 1.0)
+            turn = float(np.nanmax(np.arccos(cosines))) if np.isfinite(cosines).any() else 0.0
+            if turn > 1e-6:
+                raise ValueError(f"thickness: the sheet has a crease along {surface.param_names[axis]} = {b:g} "
+                                 f"(its normal turns by {math.degrees(turn):.4g} degrees there); Steiner's formula "
+                                 "needs a continuous normal -- thicken each smooth piece, or round the crease")
+
+
 def _sheet_integrals(surface: Surface, breaks: _Breaks, taus: _Range,
                      rtol: float) -> tuple[FloatArray, FloatArray, float]:
     """∬ [1, H, K] |Q_u x Q_v| du dv (Eq. 6-47, 6-48), converged on the volume and the two sheets."""
@@ -585,8 +608,9 @@ def _rim(surface: Surface, edge: _Edge, breaks: _Breaks, taus: _Range, rtol: flo
 def _thickened(surface: Surface, thickness: float, side: str, rtol: float) -> SolidMeasures:
     """Steiner's formula for the sheet {Q + tau n : tau0 <= tau <= tau1} (see :func:`solid_measures`)."""
     taus = _offset_interval(thickness, side)
-    _check_reach(surface, thickness, side, taus)
     breaks = _breaks(surface)
+    _check_creases(surface, breaks)
+    _check_reach(surface, thickness, side, taus)
     _, fig, err = _sheet_integrals(surface, breaks, taus, rtol)
     parts = [FaceMeasure("sheet (the surface itself)" if t == 0 else f"offset sheet tau = {t:g}", float(a))
              for t, a in zip(taus, fig[1:])]
@@ -639,10 +663,12 @@ def solid_measures(surface: Surface, *, solid: bool | str = "auto", thickness: f
     * Any other surface closed in one direction (glued seam or poles) whose open edges are
       closed planar curves (sweeps, path sweeps, ruled lofts), or closed in both: the
       divergence theorem V = 1/3 ∮ (Q - c) . n dA over the surface plus the caps.
-    * Thickened: V = ∬ (t - H t^2 + K t^3/3) dA for [0, t] (generally ∫_tau0^tau1 of the
-      offset area element (1 - 2 H tau + K tau^2) dA, H and K of Eq. 6-47, 6-48; "both": H
-      cancels), the offset sheets ∬ (1 - 2 H tau + K tau^2) dA, and the ruled rim strips
-      along the open edges. Exact for a sheet whose offsets do not meet each other.
+    * Thickened: the offset Q + tau n has the area element (1 - k_min tau)(1 - k_max tau) dA
+      = (1 - 2 H tau + K tau^2) dA (Eq. 6-45, 6-46; H, K of Eq. 6-47, 6-48 signed towards n),
+      so V = ∬ ∫_tau0^tau1 (1 - 2 H tau + K tau^2) dtau dA, i.e. ∬ (t - H t^2 + K t^3/3) dA
+      "outside", ∬ (t + H t^2 + K t^3/3) dA "inside", ∬ (t + K t^3/12) dA "both" (H cancels).
+      Area: the sheets at tau0 and tau1 (one of them the surface itself unless "both") plus
+      the ruled rim strips along the open edges. Exact while the offsets do not meet.
 
     Examples
     --------
