@@ -178,15 +178,15 @@ def asarray_T(s):
     return helical_T(s)
 
 
-def test_transform_that_drops_complex_part_is_reported():
-    sw = Sweep(PROFILE, float_only_T)
+def test_transform_that_drops_complex_part_is_reported_when_exact_is_required():
+    sw = Sweep(PROFILE, float_only_T, require_exact=True)
     assert np.all(np.isfinite(sw.evaluate(0.5, 0.5)))
     with pytest.raises(ValueError, match="complex-step.*transform_derivative"):
         sw.derivatives(0.5, 0.5)
 
 
-def test_transform_that_rejects_hyper_duals_is_reported():
-    sw = Sweep(PROFILE, asarray_T)
+def test_transform_that_rejects_hyper_duals_is_reported_when_exact_is_required():
+    sw = Sweep(PROFILE, asarray_T, require_exact=True)
     # the first derivative still works (complex step passes through np.asarray) ...
     with pytest.raises(ValueError, match="second derivative.*hyper-dual.*transform_derivative"):
         sw.derivatives(0.5, 0.5)
@@ -423,21 +423,21 @@ def _hd_cases():
 
 @pytest.mark.parametrize("case", range(15))
 def test_hyper_dual_functions_are_exact(case):
-    from parasurf.analytic.surfaces.sweep import _HyperDual
+    from parasurf.analytic._autodiff import HyperDual
 
     f, f1, f2 = _hd_cases()[case]
     s = np.linspace(-1.2, 1.2, 11)
-    out = f(_HyperDual(s, np.ones_like(s), np.ones_like(s), np.zeros_like(s)))
+    out = f(HyperDual(s, np.ones_like(s), np.ones_like(s), np.zeros_like(s)))
     assert np.allclose(out.a, f(s), rtol=1e-14, atol=1e-14)
     assert np.allclose(out.b, f1(s), rtol=1e-13, atol=1e-13) and np.array_equal(out.b, out.c)
     assert np.allclose(out.d, f2(s), rtol=1e-12, atol=1e-12)
 
 
 def test_hyper_dual_arctan2_in_every_quadrant():
-    from parasurf.analytic.surfaces.sweep import _HyperDual
+    from parasurf.analytic._autodiff import HyperDual
 
     s = np.linspace(-3.1, 3.1, 25)
-    x = _HyperDual(s, np.ones_like(s), np.ones_like(s), np.zeros_like(s))
+    x = HyperDual(s, np.ones_like(s), np.ones_like(s), np.zeros_like(s))
     out = np.arctan2(2 * np.sin(x), 2 * np.cos(x))      # = s
     assert np.allclose(out.a, s, atol=1e-14) and np.allclose(out.b, 1.0, atol=1e-14)
     assert np.allclose(out.d, 0.0, atol=1e-13)

@@ -7,19 +7,22 @@ parameter, what was expected and what was given.
 from __future__ import annotations
 
 import numbers
+from typing import Any
 
 import numpy as np
+
+from ._types import FloatArray
 
 __all__: list[str] = []
 
 
-def _describe(value) -> str:
+def _describe(value: object) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def finite_array(name: str, value, *, ndim: int | None = None, last: int | None = None,
-                 min_len: int | None = None) -> np.ndarray:
+def finite_array(name: str, value: Any, *, ndim: int | None = None, last: int | None = None,
+                 min_len: int | None = None) -> FloatArray:
     """Return ``value`` as a new float64 array after checking it.
 
     Parameters
@@ -51,12 +54,13 @@ def finite_array(name: str, value, *, ndim: int | None = None, last: int | None 
         raise ValueError(f"{name}: expected at least {min_len} entries along the first axis, got {arr.shape[0]}")
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"{name}: expected finite numbers, got {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}")
+        where = tuple(int(i) for i in bad)
+        raise ValueError(f"{name}: expected finite numbers, got {arr[where]} at index {where}")
     arr.setflags(write=False)
     return arr
 
 
-def point(name: str, value, dim: int = 3) -> np.ndarray:
+def point(name: str, value: Any, dim: int = 3) -> FloatArray:
     """A single finite point of ``dim`` coordinates; 2-D points get z = 0 when ``dim`` is 3."""
     arr = finite_array(name, value, ndim=1)
     if dim == 3 and arr.shape[0] == 2:
@@ -67,7 +71,7 @@ def point(name: str, value, dim: int = 3) -> np.ndarray:
     return arr
 
 
-def points(name: str, value, *, min_len: int = 1) -> np.ndarray:
+def points(name: str, value: Any, *, min_len: int = 1) -> FloatArray:
     """An (n, 3) array of finite points; (n, 2) input gets z = 0."""
     arr = finite_array(name, value, ndim=2, min_len=min_len)
     if arr.shape[1] == 2:
@@ -78,7 +82,7 @@ def points(name: str, value, *, min_len: int = 1) -> np.ndarray:
     return arr
 
 
-def net(name: str, value, *, min_u: int = 2, min_v: int = 2) -> np.ndarray:
+def net(name: str, value: Any, *, min_u: int = 2, min_v: int = 2) -> FloatArray:
     """An (n, m, 3) control net of finite points; (n, m, 2) input gets z = 0."""
     arr = finite_array(name, value, ndim=3)
     if arr.shape[2] == 2:
@@ -87,13 +91,14 @@ def net(name: str, value, *, min_u: int = 2, min_v: int = 2) -> np.ndarray:
     if arr.shape[2] != 3:
         raise ValueError(f"{name}: expected points of 2 or 3 coordinates, got shape {arr.shape}")
     if arr.shape[0] < min_u or arr.shape[1] < min_v:
-        raise ValueError(f"{name}: expected a net of at least {min_u} x {min_v} points, got {arr.shape[0]} x {arr.shape[1]}")
+        raise ValueError(f"{name}: expected a net of at least {min_u} x {min_v} points, "
+                         f"got {arr.shape[0]} x {arr.shape[1]}")
     return arr
 
 
-def scalar(name: str, value, *, positive: bool = False, nonnegative: bool = False) -> float:
+def scalar(name: str, value: Any, *, positive: bool = False, nonnegative: bool = False) -> float:
     """A finite real number, optionally required > 0 or >= 0."""
-    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
         raise ValueError(f"{name}: expected a real number, got {_describe(value)}")
     x = float(value)
     if not np.isfinite(x):
@@ -105,9 +110,9 @@ def scalar(name: str, value, *, positive: bool = False, nonnegative: bool = Fals
     return x
 
 
-def integer(name: str, value, *, minimum: int | None = None) -> int:
+def integer(name: str, value: Any, *, minimum: int | None = None) -> int:
     """An integer, optionally >= ``minimum``."""
-    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral | np.integer):
         raise ValueError(f"{name}: expected an integer, got {_describe(value)}")
     n = int(value)
     if minimum is not None and n < minimum:
@@ -115,7 +120,7 @@ def integer(name: str, value, *, minimum: int | None = None) -> int:
     return n
 
 
-def interval(name: str, value) -> tuple[float, float]:
+def interval(name: str, value: Any) -> tuple[float, float]:
     """A finite, strictly increasing pair (lo, hi)."""
     arr = finite_array(name, value, ndim=1)
     if arr.shape[0] != 2:
@@ -126,7 +131,7 @@ def interval(name: str, value) -> tuple[float, float]:
     return lo, hi
 
 
-def direction(name: str, value) -> np.ndarray:
+def direction(name: str, value: Any) -> FloatArray:
     """A unit 3-vector from a finite, non-zero vector."""
     v = point(name, value)
     norm = float(np.linalg.norm(v))
@@ -137,7 +142,7 @@ def direction(name: str, value) -> np.ndarray:
     return out
 
 
-def matrix4(name: str, value) -> np.ndarray:
+def matrix4(name: str, value: Any) -> FloatArray:
     """A finite affine 4x4 matrix in the row-vector convention (last column [0, 0, 0, 1])."""
     m = finite_array(name, value, ndim=2)
     if m.shape != (4, 4):
@@ -148,7 +153,7 @@ def matrix4(name: str, value) -> np.ndarray:
     return m
 
 
-def parameter(name: str, value, lo: float, hi: float, *, slack: float = 1e-12) -> np.ndarray:
+def parameter(name: str, value: Any, lo: float, hi: float, *, slack: float = 1e-12) -> FloatArray:
     """Check a parameter array lies in [lo, hi] (a relative ``slack`` is clipped back in).
 
     Returns a float64 array of the same shape; raises ``ValueError`` naming the

@@ -22,10 +22,13 @@ points at once: the Python loops run over the degree only, never over points.
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from ..tolerances import DEFAULT_TOLERANCES
 from . import _validate as V
-from .base import DEFAULT_TOLERANCES
+from ._types import FloatArray, IndexArray
 
 __all__ = ["bernstein", "open_uniform_knots", "bspline_basis"]
 
@@ -33,7 +36,7 @@ __all__ = ["bernstein", "open_uniform_knots", "bspline_basis"]
 # ---------------------------------------------------------------------------
 # validation
 # ---------------------------------------------------------------------------
-def check_degree(name: str, degree, n_points: int, points_name: str = "points") -> int:
+def check_degree(name: str, degree: Any, n_points: int, points_name: str = "points") -> int:
     """Validate a B-spline degree against the number of control points.
 
     Returns the degree as an int; ``ValueError`` naming ``name`` (or ``points_name``
@@ -48,7 +51,7 @@ def check_degree(name: str, degree, n_points: int, points_name: str = "points") 
     return p
 
 
-def check_knots(name: str, knots, degree: int, n_points: int) -> np.ndarray:
+def check_knots(name: str, knots: Any, degree: int, n_points: int) -> FloatArray:
     """Validate a full knot vector for ``n_points`` control points of ``degree``.
 
     Parameters
@@ -87,14 +90,14 @@ def check_knots(name: str, knots, degree: int, n_points: int) -> np.ndarray:
     return u
 
 
-def _check_derivatives(derivatives) -> int:
+def _check_derivatives(derivatives: Any) -> int:
     return V.integer("derivatives", derivatives, minimum=0)
 
 
 # ---------------------------------------------------------------------------
 # knot vectors
 # ---------------------------------------------------------------------------
-def open_uniform_knots(n_points: int, degree: int) -> np.ndarray:
+def open_uniform_knots(n_points: int, degree: int) -> FloatArray:
     """The text's open uniform integer knot vector (Eq. 5-84).
 
     ``[0]*(degree + 1) + [1, 2, ..., n_points - degree - 1] + [n_points - degree]*(degree + 1)``,
@@ -122,13 +125,13 @@ def open_uniform_knots(n_points: int, degree: int) -> np.ndarray:
 # ---------------------------------------------------------------------------
 # span finding and local basis values
 # ---------------------------------------------------------------------------
-def last_nonempty_span(knots: np.ndarray, degree: int, n_points: int) -> int:
+def last_nonempty_span(knots: FloatArray, degree: int, n_points: int) -> int:
     """Index s <= n_points - 1 of the last span with knots[s] < knots[s + 1]."""
     nonempty = np.nonzero(knots[degree:n_points] < knots[degree + 1:n_points + 1])[0]
     return int(nonempty[-1]) + degree
 
 
-def find_span(knots: np.ndarray, degree: int, n_points: int, t: np.ndarray) -> np.ndarray:
+def find_span(knots: FloatArray, degree: int, n_points: int, t: FloatArray) -> IndexArray:
     """Knot span index s of every parameter, ``knots[s] <= t < knots[s + 1]``.
 
     ``t`` must already lie in the domain ``[knots[degree], knots[n_points]]``; the right end
@@ -145,7 +148,7 @@ def find_span(knots: np.ndarray, degree: int, n_points: int, t: np.ndarray) -> n
     return s
 
 
-def local_values(knots: np.ndarray, degree: int, t: np.ndarray, span: np.ndarray) -> np.ndarray:
+def local_values(knots: FloatArray, degree: int, t: FloatArray, span: IndexArray) -> FloatArray:
     """The ``degree + 1`` non-zero basis values at each parameter, laid out ``(degree + 1, N)``.
 
     The values-only fast path of :func:`local_basis`: the Cox-de Boor recursion (Eq. 5-84)
@@ -170,8 +173,8 @@ def local_values(knots: np.ndarray, degree: int, t: np.ndarray, span: np.ndarray
     return vals
 
 
-def local_basis(knots: np.ndarray, degree: int, t: np.ndarray, span: np.ndarray,
-                derivatives: int = 0) -> np.ndarray:
+def local_basis(knots: FloatArray, degree: int, t: FloatArray, span: IndexArray,
+                derivatives: int = 0) -> FloatArray:
     """The ``degree + 1`` non-zero B-spline basis values (and derivatives) at each parameter.
 
     Implements the Cox-de Boor recursion (Eq. 5-84) in the triangular form of Algorithms
@@ -248,8 +251,8 @@ def local_basis(knots: np.ndarray, degree: int, t: np.ndarray, span: np.ndarray,
     return np.ascontiguousarray(ders.transpose(0, 2, 1))
 
 
-def dense_basis(knots: np.ndarray, degree: int, n_points: int, t: np.ndarray,
-                derivatives: int = 0) -> np.ndarray:
+def dense_basis(knots: FloatArray, degree: int, n_points: int, t: FloatArray,
+                derivatives: int = 0) -> FloatArray:
     """Dense basis matrices ``(derivatives + 1, N, n_points)`` for flat validated ``t`` (N,)."""
     t = np.ravel(t)
     span = find_span(knots, degree, n_points, t)
@@ -263,7 +266,7 @@ def dense_basis(knots: np.ndarray, degree: int, n_points: int, t: np.ndarray,
 # ---------------------------------------------------------------------------
 # public basis functions
 # ---------------------------------------------------------------------------
-def bspline_basis(knots, degree, t, derivatives=0) -> np.ndarray:
+def bspline_basis(knots: Any, degree: int, t: Any, derivatives: int = 0) -> FloatArray:
     """All B-spline basis functions N_{i,k}(t) and their derivatives (Eq. 5-84).
 
     Cox-de Boor recursion, vectorized; the text's order is k = degree + 1.
@@ -298,12 +301,12 @@ def bspline_basis(knots, degree, t, derivatives=0) -> np.ndarray:
     return out.reshape((nder + 1,) + tt.shape + (n,))
 
 
-def bezier_knots(degree: int) -> np.ndarray:
+def bezier_knots(degree: int) -> FloatArray:
     """Knots ``[0]*(degree + 1) + [1]*(degree + 1)``: the B-spline form of the Bernstein basis."""
     return np.concatenate([np.zeros(degree + 1), np.ones(degree + 1)])
 
 
-def bernstein(degree, t, derivatives=0) -> np.ndarray:
+def bernstein(degree: int, t: Any, derivatives: int = 0) -> FloatArray:
     """Bernstein basis J_{n,i}(t) = C(n, i) t^i (1 - t)^(n - i) and its derivatives.
 
     The Bézier basis of the text (chapter 5), with n = ``degree``; computed as the B-spline

@@ -9,9 +9,12 @@ the same class. The conics keep the default :class:`~parasurf.analytic.base.Tran
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from . import _validate as V
+from ._types import FloatArray, IndexArray
 from .base import Curve
 from .transforms import apply_points, apply_vectors
 
@@ -37,18 +40,20 @@ PARABOLIC_BLEND_MATRIX = np.array([[-1.0, 3.0, -3.0, 1.0],
 PARABOLIC_BLEND_MATRIX.setflags(write=False)
 
 
-def _scale_of(*vectors) -> float:
+def _scale_of(*vectors: FloatArray) -> float:
     return max(1.0, *(float(np.max(np.abs(v))) for v in vectors))
 
 
-def _readonly(a: np.ndarray) -> np.ndarray:
+def _readonly(a: Any) -> FloatArray:
     a = np.array(a, dtype=np.float64)
     a.setflags(write=False)
-    return a
+    out: FloatArray = a
+    return out
 
 
-def _constant(vec: np.ndarray, t: np.ndarray) -> np.ndarray:
-    return np.broadcast_to(vec, t.shape + (3,)).copy()
+def _constant(vec: FloatArray, t: FloatArray) -> FloatArray:
+    out: FloatArray = np.broadcast_to(vec, t.shape + (3,)).copy()
+    return out
 
 
 class Line(Curve):
@@ -62,7 +67,7 @@ class Line(Curve):
 
     max_derivative = 3
 
-    def __init__(self, p1, p2):
+    def __init__(self, p1: Any, p2: Any) -> None:
         self.p1 = V.point("p1", p1)
         self.p2 = V.point("p2", p2)
         d = self.p2 - self.p1
@@ -72,22 +77,22 @@ class Line(Curve):
         self._d = _readonly(d)
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[float, float]:
         return (0.0, 1.0)
 
-    def _evaluate(self, t):
+    def _evaluate(self, t: FloatArray) -> FloatArray:
         return self.p1 + t[..., None] * self._d
 
-    def _derivative(self, t, n):
+    def _derivative(self, t: FloatArray, n: int) -> FloatArray:
         if n == 1:
             return _constant(self._d, t)
         return np.zeros(t.shape + (3,))
 
-    def transform(self, m):
+    def transform(self, m: Any) -> Line:
         m = V.matrix4("m", m)
         return Line(apply_points(self.p1, m), apply_points(self.p2, m))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Line({self.p1.tolist()}, {self.p2.tolist()})"
 
 
@@ -109,8 +114,8 @@ class Polyline(Curve):
 
     max_derivative = 3
 
-    def __init__(self, points, closed: bool = False):
-        if not isinstance(closed, (bool, np.bool_)):
+    def __init__(self, points: Any, closed: bool = False) -> None:
+        if not isinstance(closed, bool | np.bool_):
             raise ValueError(f"closed: expected True or False, got {closed!r}")
         self.closed = bool(closed)
         self.points = V.points("points", points, min_len=3 if self.closed else 2)
@@ -130,29 +135,34 @@ class Polyline(Curve):
     def n_segments(self) -> int:
         return len(self._d)
 
+    def breakpoints(self) -> FloatArray:
+        """The interior vertices' parameters 1, 2, ..., n_segments - 1 (the curve is only C0 there)."""
+        return np.arange(1.0, float(self.n_segments))
+
     @property
-    def domain(self):
+    def domain(self) -> tuple[float, float]:
         return (0.0, float(self.n_segments))
 
-    def _segment(self, t):
+    def _segment(self, t: FloatArray) -> tuple[IndexArray, FloatArray]:
         i = np.clip(np.floor(t).astype(np.intp), 0, self.n_segments - 1)
         return i, t - i
 
-    def _evaluate(self, t):
+    def _evaluate(self, t: FloatArray) -> FloatArray:
         i, s = self._segment(t)
         return self._verts[i] + s[..., None] * self._d[i]
 
-    def _derivative(self, t, n):
+    def _derivative(self, t: FloatArray, n: int) -> FloatArray:
         if n == 1:
             i, _ = self._segment(t)
-            return self._d[i].copy()
+            out: FloatArray = self._d[i].copy()
+            return out
         return np.zeros(t.shape + (3,))
 
-    def transform(self, m):
+    def transform(self, m: Any) -> Polyline:
         m = V.matrix4("m", m)
         return Polyline(apply_points(self.points, m), closed=self.closed)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Polyline({len(self.points)} points, closed={self.closed})"
 
 
@@ -171,7 +181,7 @@ class Ellipse(Curve):
 
     max_derivative = 3
 
-    def __init__(self, a, b, t_range=(0.0, _TWO_PI), center=(0.0, 0.0, 0.0)):
+    def __init__(self, a: float, b: float, t_range: Any = (0.0, _TWO_PI), center: Any = (0.0, 0.0, 0.0)) -> None:
         self.a = V.scalar("a", a, positive=True)
         self.b = V.scalar("b", b, positive=True)
         lo, hi = V.interval("t_range", t_range)
@@ -182,17 +192,17 @@ class Ellipse(Curve):
         self.center = V.point("center", center)
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[float, float]:
         return self.t_range
 
-    def _evaluate(self, t):
+    def _evaluate(self, t: FloatArray) -> FloatArray:
         out = np.empty(t.shape + (3,))
         out[..., 0] = self.center[0] + self.a * np.cos(t)
         out[..., 1] = self.center[1] + self.b * np.sin(t)
         out[..., 2] = self.center[2]
         return out
 
-    def _derivative(self, t, n):
+    def _derivative(self, t: FloatArray, n: int) -> FloatArray:
         out = np.zeros(t.shape + (3,))
         c, s = np.cos(t), np.sin(t)
         if n == 1:
@@ -206,7 +216,7 @@ class Ellipse(Curve):
             out[..., 1] = -self.b * c
         return out
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Ellipse(a={self.a}, b={self.b}, t_range={self.t_range}, center={self.center.tolist()})"
 
 
@@ -225,7 +235,7 @@ class Parabola(Curve):
 
     max_derivative = 3
 
-    def __init__(self, a, t_max, t_min=0.0):
+    def __init__(self, a: float, t_max: float, t_min: float = 0.0) -> None:
         self.a = V.scalar("a", a, positive=True)
         self.t_max = V.scalar("t_max", t_max)
         self.t_min = V.scalar("t_min", t_min)
@@ -233,16 +243,16 @@ class Parabola(Curve):
             raise ValueError(f"t_max: expected a value > t_min = {self.t_min}, got {self.t_max}")
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[float, float]:
         return (self.t_min, self.t_max)
 
-    def _evaluate(self, t):
+    def _evaluate(self, t: FloatArray) -> FloatArray:
         out = np.zeros(t.shape + (3,))
         out[..., 0] = self.a * t * t
         out[..., 1] = 2.0 * self.a * t
         return out
 
-    def _derivative(self, t, n):
+    def _derivative(self, t: FloatArray, n: int) -> FloatArray:
         out = np.zeros(t.shape + (3,))
         if n == 1:
             out[..., 0] = 2.0 * self.a * t
@@ -251,7 +261,7 @@ class Parabola(Curve):
             out[..., 0] = 2.0 * self.a
         return out  # the third derivative of a quadratic is zero
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Parabola(a={self.a}, t_max={self.t_max}, t_min={self.t_min})"
 
 
@@ -270,7 +280,7 @@ class Hyperbola(Curve):
 
     max_derivative = 3
 
-    def __init__(self, a, b, t_max, t_min=0.0):
+    def __init__(self, a: float, b: float, t_max: float, t_min: float = 0.0) -> None:
         self.a = V.scalar("a", a, positive=True)
         self.b = V.scalar("b", b, positive=True)
         self.t_max = V.scalar("t_max", t_max)
@@ -284,16 +294,16 @@ class Hyperbola(Curve):
             raise ValueError(f"t_max: expected a value > t_min = {self.t_min}, got {self.t_max}")
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[float, float]:
         return (self.t_min, self.t_max)
 
-    def _evaluate(self, t):
+    def _evaluate(self, t: FloatArray) -> FloatArray:
         out = np.zeros(t.shape + (3,))
         out[..., 0] = self.a / np.cos(t)
         out[..., 1] = self.b * np.tan(t)
         return out
 
-    def _derivative(self, t, n):
+    def _derivative(self, t: FloatArray, n: int) -> FloatArray:
         out = np.zeros(t.shape + (3,))
         sec = 1.0 / np.cos(t)
         tan = np.tan(t)
@@ -308,7 +318,7 @@ class Hyperbola(Curve):
             out[..., 1] = 2.0 * self.b * sec * sec * (2.0 * tan * tan + sec * sec)
         return out
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Hyperbola(a={self.a}, b={self.b}, t_max={self.t_max}, t_min={self.t_min})"
 
 
@@ -316,28 +326,32 @@ class _CubicSegment(Curve):
     """A cubic in power form P(t) = [t^3 t^2 t 1] [C], 0 <= t <= 1, C of shape (4, 3)."""
 
     max_derivative = 3
-    _coef: np.ndarray
+    _coef: FloatArray
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[float, float]:
         return (0.0, 1.0)
 
-    def _evaluate(self, t):
+    def _evaluate(self, t: FloatArray) -> FloatArray:
         c = self._coef
         t = t[..., None]
-        return ((c[0] * t + c[1]) * t + c[2]) * t + c[3]
+        out: FloatArray = ((c[0] * t + c[1]) * t + c[2]) * t + c[3]
+        return out
 
-    def _derivative(self, t, n):
+    def _derivative(self, t: FloatArray, n: int) -> FloatArray:
         c = self._coef
         t = t[..., None]
+        out: FloatArray
         if n == 1:
-            return (3.0 * c[0] * t + 2.0 * c[1]) * t + c[2]
-        if n == 2:
-            return 6.0 * c[0] * t + 2.0 * c[1]
-        return np.broadcast_to(6.0 * c[0], t.shape[:-1] + (3,)).copy()
+            out = (3.0 * c[0] * t + 2.0 * c[1]) * t + c[2]
+        elif n == 2:
+            out = 6.0 * c[0] * t + 2.0 * c[1]
+        else:
+            out = np.broadcast_to(6.0 * c[0], t.shape[:-1] + (3,)).copy()
+        return out
 
     @property
-    def coefficients(self) -> np.ndarray:
+    def coefficients(self) -> FloatArray:
         """(4, 3) power-basis coefficients, rows for t^3, t^2, t, 1."""
         return self._coef
 
@@ -353,7 +367,7 @@ class HermiteCubic(_CubicSegment):
         End tangent vectors P'(0), P'(1) (homogeneous coordinate 0: they do not translate).
     """
 
-    def __init__(self, p1, p2, t1, t2):
+    def __init__(self, p1: Any, p2: Any, t1: Any, t2: Any) -> None:
         self.p1 = V.point("p1", p1)
         self.p2 = V.point("p2", p2)
         self.t1 = V.point("t1", t1)
@@ -364,16 +378,16 @@ class HermiteCubic(_CubicSegment):
         g = np.stack([self.p1, self.p2, self.t1, self.t2])
         self._coef = _readonly(HERMITE_MATRIX @ g)
 
-    def bezier_points(self) -> np.ndarray:
+    def bezier_points(self) -> FloatArray:
         """(4, 3) exact cubic Bézier control points [P1, P1 + P1'/3, P2 - P2'/3, P2]."""
         return np.stack([self.p1, self.p1 + self.t1 / 3.0, self.p2 - self.t2 / 3.0, self.p2])
 
-    def transform(self, m):
+    def transform(self, m: Any) -> HermiteCubic:
         m = V.matrix4("m", m)
         return HermiteCubic(apply_points(self.p1, m), apply_points(self.p2, m),
                             apply_vectors(self.t1, m), apply_vectors(self.t2, m))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"HermiteCubic({self.p1.tolist()}, {self.p2.tolist()}, {self.t1.tolist()}, {self.t2.tolist()})"
 
 
@@ -389,7 +403,7 @@ class ParabolicBlend(_CubicSegment):
         The four defining points; P2 and P3 must differ.
     """
 
-    def __init__(self, p1, p2, p3, p4):
+    def __init__(self, p1: Any, p2: Any, p3: Any, p4: Any) -> None:
         self.p1 = V.point("p1", p1)
         self.p2 = V.point("p2", p2)
         self.p3 = V.point("p3", p3)
@@ -400,15 +414,15 @@ class ParabolicBlend(_CubicSegment):
         g = np.stack([self.p1, self.p2, self.p3, self.p4])
         self._coef = _readonly(0.5 * (PARABOLIC_BLEND_MATRIX @ g))
 
-    def bezier_points(self) -> np.ndarray:
+    def bezier_points(self) -> FloatArray:
         """(4, 3) exact cubic Bézier control points of the span P2 -> P3."""
         return np.stack([self.p2, self.p2 + (self.p3 - self.p1) / 6.0,
                          self.p3 - (self.p4 - self.p2) / 6.0, self.p3])
 
-    def transform(self, m):
+    def transform(self, m: Any) -> ParabolicBlend:
         m = V.matrix4("m", m)
         return ParabolicBlend(*(apply_points(p, m) for p in (self.p1, self.p2, self.p3, self.p4)))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"ParabolicBlend({self.p1.tolist()}, {self.p2.tolist()}, {self.p3.tolist()}, "
                 f"{self.p4.tolist()})")

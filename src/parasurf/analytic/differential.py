@@ -1,52 +1,26 @@
 """Differential geometry of parametric surfaces: Eq. 6-45 to 6-48 and Table 6-2 of the text.
 
-With n = Q_u x Q_w (not normalised, Eq. 6-13) and Dill's coefficients (Ref. 6-18)
+With n = Q_u x Q_w (Eq. 6-13) and Dill's coefficients (A B C) = n . [Q_uu Q_uw Q_ww]:
+H = (A |Q_w|^2 - 2 B Q_u . Q_w + C |Q_u|^2) / (2 |n|^3) (Eq. 6-47), K = (A C - B^2) / |n|^4
+(Eq. 6-48); the principal curvatures k_min <= k_max (signed, Eq. 6-45 / 6-46) and their
+directions come from the shape operator in an orthonormal tangent basis, in closed form.
 
-    (A  B  C) = n . [Q_uu  Q_uw  Q_ww]
-
-the mean and Gaussian curvature are
-
-    H = (A |Q_w|^2 - 2 B Q_u . Q_w + C |Q_u|^2) / (2 |Q_u x Q_w|^3)      (Eq. 6-47)
-    K = (A C - B^2) / |Q_u x Q_w|^4                                      (Eq. 6-48)
-
-and the principal curvatures k_min <= k_max solve H = (k_min + k_max)/2 (Eq. 6-45),
-K = k_min k_max (Eq. 6-46): k = H -/+ sqrt(H^2 - K), computed in the better-conditioned
-form given in :func:`curvature_from_derivatives`. k_min and k_max are ordered as signed
-numbers, not by magnitude.
-
-Sign convention
----------------
-Curvatures are signed with respect to the unit normal n/|n| of the parametrisation
-(n = Q_u x Q_w): a surface that bends *towards* n has positive curvature. A sphere whose
-parametrisation has an outward normal therefore has H = -1/r, K = 1/r^2; with an inward
-normal H = +1/r. K does not depend on the orientation.
-
-Principal directions
---------------------
-The shape operator S = I^-1 II (I = [[E, F], [F, G]], II = [[L, M], [M, N]], L = A/|n|,
-M = B/|n|, N = C/|n|) written in the orthonormal tangent basis (Q_u/|Q_u|, n_hat x Q_u/|Q_u|)
-is a symmetric 2x2 matrix; its eigenpairs are taken in closed form (no ``np.linalg.eig``, see
-:func:`curvature_from_derivatives`). dir_max = n_hat x dir_min, so (dir_min, dir_max, n_hat)
-is a right-handed orthonormal frame. At umbilic points (k_min = k_max, e.g. every point of a
-sphere or plane) every direction is principal and dir_min is taken along Q_u.
-
-Degenerate points
------------------
-Where |Q_u x Q_w| <= ``degenerate`` * (|Q_u|^2 + |Q_w|^2) (default 1e-12; a pole of a sphere,
-the apex of a cone, a collapsed edge) the normal, and with it every curvature, is undefined
-from first and second derivatives: H, K, k_min, k_max and the directions are NaN there. The
-limit may well exist (Ex. 6-11's L'Hopital remark for the cone apex) but it is not a value of
-these formulas; :func:`classify` reports such points as ``"degenerate"`` and
-:func:`is_developable` skips them.
+Curvatures are signed with respect to the unit normal n/|n| of the parametrisation: a surface
+bending towards n has positive curvature (a sphere with outward normal has H = -1/r). Where
+|n| <= ``degenerate`` (|Q_u|^2 + |Q_w|^2) (a pole, an apex) every curvature is NaN and
+:func:`classify` says ``"degenerate"``. The sign convention, the principal directions and the
+degenerate points are set out in ``docs/analytic.md`` ("Curvature").
 """
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..tolerances import DEFAULT_TOLERANCES
 from . import _validate as V
-from .base import DEFAULT_TOLERANCES, Derivatives, Surface
+from ._types import BoolArray, FloatArray
+from .base import Derivatives, Surface
 
 __all__ = ["Curvature", "FundamentalForms", "curvature", "grid_curvature", "fundamental_forms",
            "grid_fundamental_forms", "classify", "is_developable", "curvature_from_derivatives"]
@@ -58,12 +32,12 @@ _UMBILIC = 1e-9
 class Curvature(NamedTuple):
     """Curvatures at a set of points; scalars have the points' shape, directions (..., 3)."""
 
-    H: np.ndarray
-    K: np.ndarray
-    k_min: np.ndarray
-    k_max: np.ndarray
-    dir_min: np.ndarray
-    dir_max: np.ndarray
+    H: FloatArray
+    K: FloatArray
+    k_min: FloatArray
+    k_max: FloatArray
+    dir_min: FloatArray
+    dir_max: FloatArray
 
 
 class FundamentalForms(NamedTuple):
@@ -73,21 +47,22 @@ class FundamentalForms(NamedTuple):
     normal (..., 3) of Q_u x Q_w. NaN second form and normal at degenerate points.
     """
 
-    E: np.ndarray
-    F: np.ndarray
-    G: np.ndarray
-    L: np.ndarray
-    M: np.ndarray
-    N: np.ndarray
-    normal: np.ndarray
+    E: FloatArray
+    F: FloatArray
+    G: FloatArray
+    L: FloatArray
+    M: FloatArray
+    N: FloatArray
+    normal: FloatArray
 
 
-def _check_surface(surface):
+def _check_surface(surface: object) -> None:
     if not isinstance(surface, Surface):
         raise ValueError(f"surface: expected a parasurf Surface, got {type(surface).__name__}")
 
 
-def _basics(d: Derivatives, degenerate: float):
+def _basics(d: Derivatives, degenerate: float) -> tuple[tuple[FloatArray, ...], FloatArray, FloatArray, FloatArray,
+                                                       FloatArray, FloatArray, FloatArray, FloatArray]:
     """Components, E F G, n, |n|^2 (NaN where degenerate) and Dill's A B C."""
     qu, qv, quu, quv, qvv = d
     ux, uy, uz = qu[..., 0], qu[..., 1], qu[..., 2]
@@ -155,7 +130,7 @@ def curvature_from_derivatives(d: Derivatives, *, degenerate: float = _DEGENERAT
     return Curvature(sc[0], sc[1], sc[2], sc[3], dd[0], dd[1])
 
 
-def _curvature_block(d: Derivatives, degenerate: float, out_s: np.ndarray, out_d: np.ndarray) -> None:
+def _curvature_block(d: Derivatives, degenerate: float, out_s: FloatArray, out_d: FloatArray) -> None:
     """Fill out_s (4, n) with H, K, k_min, k_max and out_d (2, n, 3) with dir_min, dir_max."""
     (ux, uy, uz, vx, vy, vz, nx, ny, nz), E, F, G, W2, A, B, C = _basics(d, degenerate)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -194,7 +169,7 @@ def _curvature_block(d: Derivatives, degenerate: float, out_s: np.ndarray, out_d
         dmax[:, 2] = mx * dy - my * dx
 
 
-def curvature(surface: Surface, u, v) -> Curvature:
+def curvature(surface: Surface, u: Any, v: Any) -> Curvature:
     """Curvatures of ``surface`` at broadcast (u, v) (Eq. 6-45 to 6-48); NaN at degenerate points.
 
     Parameters
@@ -212,7 +187,7 @@ def curvature(surface: Surface, u, v) -> Curvature:
     return curvature_from_derivatives(surface.derivatives(u, v))
 
 
-def grid_curvature(surface: Surface, us, vs) -> Curvature:
+def grid_curvature(surface: Surface, us: Any, vs: Any) -> Curvature:
     """Curvatures on the tensor grid ``us x vs`` (the fast path): scalars (len(us), len(vs))."""
     _check_surface(surface)
     return curvature_from_derivatives(surface.grid_derivatives(us, vs))
@@ -226,26 +201,19 @@ def _forms(d: Derivatives) -> FundamentalForms:
         return FundamentalForms(E, F, G, A * inw, B * inw, C * inw, normal)
 
 
-def fundamental_forms(surface: Surface, u, v) -> FundamentalForms:
+def fundamental_forms(surface: Surface, u: Any, v: Any) -> FundamentalForms:
     """First and second fundamental forms at broadcast (u, v); see :class:`FundamentalForms`."""
     _check_surface(surface)
     return _forms(surface.derivatives(u, v))
 
 
-def grid_fundamental_forms(surface: Surface, us, vs) -> FundamentalForms:
+def grid_fundamental_forms(surface: Surface, us: Any, vs: Any) -> FundamentalForms:
     """:func:`fundamental_forms` on the tensor grid ``us x vs``."""
     _check_surface(surface)
     return _forms(surface.grid_derivatives(us, vs))
 
 
-def _size(surface: Surface, n: int = 17) -> float:
-    """Bounding-box diagonal of an n x n sample grid: the length scale of the tolerances."""
-    (u0, u1), (v0, v1) = surface.domain
-    pts = surface.grid(np.linspace(u0, u1, n), np.linspace(v0, v1, n)).reshape(-1, 3)
-    return float(np.linalg.norm(np.ptp(pts, axis=0)))
-
-
-def _zero_masks(c: Curvature, size: float, tol: float):
+def _zero_masks(c: Curvature, size: float, tol: float) -> tuple[BoolArray, BoolArray]:
     """K = 0 and H = 0 decisions, scale-aware (see :func:`classify`)."""
     kscale = np.maximum(np.maximum(np.abs(c.k_min), np.abs(c.k_max)), 1.0 / size)
     kzero = np.abs(c.K) <= tol * kscale * kscale
@@ -253,7 +221,7 @@ def _zero_masks(c: Curvature, size: float, tol: float):
     return kzero, flat
 
 
-def classify(surface: Surface, u, v, tol=None) -> np.ndarray:
+def classify(surface: Surface, u: Any, v: Any, tol: float | None = None) -> Any:
     """Local surface type of Table 6-2 at broadcast (u, v).
 
     Returns an array of str: ``"elliptic"`` (K > 0: bump or hollow), ``"hyperbolic"`` (K < 0:
@@ -262,7 +230,7 @@ def classify(surface: Surface, u, v, tol=None) -> np.ndarray:
     (|Q_u x Q_w| = 0; not a row of Table 6-2).
 
     Tolerance (scale-aware, dimensionless ``tol``, default ``DEFAULT_TOLERANCES.curvature`` = 1e-9):
-    with s the part size (bounding-box diagonal of a 17 x 17 sample grid) and the local
+    with s the part size (``surface.extent()``, the bounding-box diagonal) and the local
     curvature scale k = max(|k_min|, |k_max|, 1/s),
 
     * K counts as zero when |K| <= tol k^2, i.e. the smaller principal curvature is below
@@ -272,7 +240,7 @@ def classify(surface: Surface, u, v, tol=None) -> np.ndarray:
     _check_surface(surface)
     tol = DEFAULT_TOLERANCES.curvature if tol is None else V.scalar("tol", tol, positive=True)
     c = curvature(surface, u, v)
-    kzero, flat = _zero_masks(c, _size(surface), tol)
+    kzero, flat = _zero_masks(c, surface.extent(), tol)
     out = np.where(c.K > 0, "elliptic", "hyperbolic").astype("<U10")
     out = np.where(kzero, "parabolic", out)
     out = np.where(flat, "planar", out)
@@ -280,7 +248,7 @@ def classify(surface: Surface, u, v, tol=None) -> np.ndarray:
     return out
 
 
-def is_developable(surface: Surface, samples=(32, 32), tol=None) -> bool:
+def is_developable(surface: Surface, samples: Any = (32, 32), tol: float | None = None) -> bool:
     """True when K = 0 at every non-degenerate sample point (Ex. 6-11).
 
     Parameters
@@ -312,5 +280,5 @@ def is_developable(surface: Surface, samples=(32, 32), tol=None) -> bool:
     if ok.sum() * 2 < ok.size:
         raise ValueError(f"surface: {ok.size - ok.sum()} of {ok.size} sample points are degenerate "
                          "(|Q_u x Q_w| = 0); cannot decide developability")
-    kzero, _ = _zero_masks(Curvature(*(x[ok] for x in c)), _size(surface), tol)
+    kzero, _ = _zero_masks(Curvature(*(x[ok] for x in c)), surface.extent(), tol)
     return bool(np.all(kzero))

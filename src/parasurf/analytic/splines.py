@@ -16,12 +16,15 @@ the homogeneous coordinates).
 from __future__ import annotations
 
 from math import comb
+from typing import Any
 
 import numpy as np
 
 from . import _validate as V
+from ._types import FloatArray
 from .base import Curve
 from .basis import bezier_knots, check_degree, check_knots, find_span, local_basis, local_values, open_uniform_knots
+from .quadrature import interior_breaks
 from .transforms import apply_points
 
 __all__ = ["BezierCurve", "BSplineCurve"]
@@ -29,7 +32,7 @@ __all__ = ["BezierCurve", "BSplineCurve"]
 _BLOCK = 4096
 
 
-def check_weights(name: str, weights, shape: tuple[int, ...]) -> np.ndarray:
+def check_weights(name: str, weights: Any, shape: tuple[int, ...]) -> FloatArray:
     """Finite, strictly positive weights of exactly ``shape``; read-only float64 copy."""
     w = V.finite_array(name, weights)
     if w.shape != shape:
@@ -40,7 +43,7 @@ def check_weights(name: str, weights, shape: tuple[int, ...]) -> np.ndarray:
     return w
 
 
-def rational_derivatives(h: np.ndarray, order: int) -> list[np.ndarray]:
+def rational_derivatives(h: FloatArray, order: int) -> list[FloatArray]:
     """Derivatives of P = A / w from those of the homogeneous point [A, w].
 
     Implements the quotient rule in Leibniz form,
@@ -70,7 +73,7 @@ def rational_derivatives(h: np.ndarray, order: int) -> list[np.ndarray]:
 class _SplineCurve(Curve):
     """Shared machinery: a (rational) B-spline curve on validated data."""
 
-    def _setup(self, points: np.ndarray, degree: int, knots: np.ndarray, weights: np.ndarray | None):
+    def _setup(self, points: FloatArray, degree: int, knots: FloatArray, weights: FloatArray | None) -> None:
         self._p = degree
         self._n = points.shape[0]
         self._knots = knots
@@ -88,7 +91,11 @@ class _SplineCurve(Curve):
     def domain(self) -> tuple[float, float]:
         return self._domain
 
-    def _homogeneous(self, t: np.ndarray, order: int) -> np.ndarray:
+    def breakpoints(self) -> FloatArray:
+        """The distinct interior knots (the curve is C^(degree - multiplicity) there)."""
+        return interior_breaks(self._knots, *self._domain)
+
+    def _homogeneous(self, t: FloatArray, order: int) -> FloatArray:
         """Derivatives 0..order of the (homogeneous) curve, (order + 1, *t.shape, dim)."""
         flat = t.ravel()
         total = flat.shape[0]
@@ -109,16 +116,15 @@ class _SplineCurve(Curve):
                 np.einsum("kna,nac->knc", loc, gathered, out=out[:, sl])
         return out.reshape((order + 1,) + t.shape + (dim,))
 
-    def _evaluate(self, t):
-        h = self._homogeneous(t, 0)[0]
-        if self._weights is None:
-            return h
-        return h[..., :3] / h[..., 3:]
+    def _evaluate(self, t: FloatArray) -> FloatArray:
+        h: FloatArray = self._homogeneous(t, 0)[0]
+        return h if self._weights is None else h[..., :3] / h[..., 3:]
 
-    def _derivative(self, t, n):
+    def _derivative(self, t: FloatArray, n: int) -> FloatArray:
         h = self._homogeneous(t, n)
         if self._weights is None:
-            return h[n]
+            out: FloatArray = h[n]
+            return out
         return rational_derivatives(h, n)[n]
 
 
@@ -143,7 +149,7 @@ class BezierCurve(_SplineCurve):
     Bernstein form exactly and is the stable (de Casteljau-equivalent) recursion.
     """
 
-    def __init__(self, points):
+    def __init__(self, points: Any) -> None:
         pts = V.points("points", points, min_len=2)
         self.points = pts
         self.degree = pts.shape[0] - 1
@@ -153,11 +159,11 @@ class BezierCurve(_SplineCurve):
     def is_rational(self) -> bool:
         return False
 
-    def transform(self, m) -> "BezierCurve":
+    def transform(self, m: Any) -> BezierCurve:
         """The same Bézier curve with its control points moved by ``m`` (exact: affine invariance)."""
         return BezierCurve(apply_points(self.points, V.matrix4("m", m)))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"BezierCurve(degree={self.degree}, points={self.points.tolist()!r})"
 
 
@@ -185,7 +191,7 @@ class BSplineCurve(_SplineCurve):
         ``(knots[degree], knots[n])``.
     """
 
-    def __init__(self, points, degree=3, knots=None, weights=None):
+    def __init__(self, points: Any, degree: int = 3, knots: Any = None, weights: Any = None) -> None:
         pts = V.points("points", points, min_len=2)
         n = pts.shape[0]
         p = check_degree("degree", degree, n, points_name="points")
@@ -205,13 +211,13 @@ class BSplineCurve(_SplineCurve):
     def is_rational(self) -> bool:
         return self.weights is not None
 
-    def transform(self, m) -> "BSplineCurve":
+    def transform(self, m: Any) -> BSplineCurve:
         """The same B-spline with its control points moved by the affine ``m``.
 
         Exact for rational curves too: an affine map commutes with the weighted average.
         """
         return BSplineCurve(apply_points(self.points, V.matrix4("m", m)), self.degree, self.knots, self.weights)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"BSplineCurve(n_points={self._n}, degree={self.degree}, "
                 f"rational={self.is_rational}, domain={self.domain})")

@@ -17,10 +17,18 @@ tensor-product grids.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 
+from ...tolerances import DEFAULT_TOLERANCES
 from .. import _validate as V
-from ..base import DEFAULT_TOLERANCES, Curve, Derivatives, Surface
+from .._types import FloatArray
+from ..base import Curve, Derivatives, Surface
+from ..quadrature import interior_breaks
+
+Jet3 = tuple[FloatArray, FloatArray, FloatArray]
 
 __all__ = ["LinearCoons", "BicubicCoons"]
 
@@ -48,7 +56,7 @@ class LinearCoons(Surface):
 
     param_names = ("u", "w")
 
-    def __init__(self, c_u0, c_u1, c_0w, c_1w, *, tol=None):
+    def __init__(self, c_u0: Curve, c_u1: Curve, c_0w: Curve, c_1w: Curve, *, tol: float | None = None) -> None:
         curves = {"c_u0": c_u0, "c_u1": c_u1, "c_0w": c_0w, "c_1w": c_1w}
         for name, c in curves.items():
             if not isinstance(c, Curve):
@@ -56,7 +64,7 @@ class LinearCoons(Surface):
         tol = DEFAULT_TOLERANCES.distance if tol is None else V.scalar("tol", tol, positive=True)
         self.c_u0, self.c_u1, self.c_0w, self.c_1w = c_u0, c_u1, c_0w, c_1w
 
-        def ends(c):
+        def ends(c: Curve) -> FloatArray:
             return c._evaluate(np.asarray(c.domain, dtype=np.float64))
 
         eu0, eu1, e0w, e1w = (ends(c) for c in (c_u0, c_u1, c_0w, c_1w))
@@ -79,25 +87,38 @@ class LinearCoons(Surface):
         self.corners = corners
         self._map = [(float(c.domain[0]), float(c.domain[1] - c.domain[0])) for c in (c_u0, c_u1, c_0w, c_1w)]
 
+    def breakpoints(self) -> tuple[FloatArray, FloatArray]:
+        """In u the breakpoints of c_u0 and c_u1, in w those of c_0w and c_1w, mapped onto [0, 1]."""
+        curves = (self.c_u0, self.c_u1, self.c_0w, self.c_1w)
+        mapped = [(c.breakpoints() - a) / length for c, (a, length) in zip(curves, self._map)]
+        return (interior_breaks(np.concatenate(mapped[:2]), 0.0, 1.0),
+                interior_breaks(np.concatenate(mapped[2:]), 0.0, 1.0))
+
     @property
-    def domain(self):
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return ((0.0, 1.0), (0.0, 1.0))
 
-    def _jet(self, k, x):
+    def _jet(self, k: int, x: FloatArray) -> Jet3:
         c = (self.c_u0, self.c_u1, self.c_0w, self.c_1w)[k]
         a, L = self._map[k]
         t = np.clip(a + L * x, *c.domain)
         return c._evaluate(t), L * c._derivative(t, 1), L * L * c._derivative(t, 2)
 
-    def _combine(self, u, w, cu0, cu1, c0w, c1w, derivs):
-        """Coons formula with u, w shaped (..., 1) and curve jets broadcasting against them."""
+    def _value(self, u: FloatArray, w: FloatArray, jets: Sequence[Jet3]) -> FloatArray:
+        """Coons formula with u, w shaped (..., 1) and the curve jets (c_u0, c_u1, c_0w, c_1w) broadcasting."""
+        cu0, cu1, c0w, c1w = jets
         P = self.corners
         f0u, f1u, f0w, f1w = 1.0 - u, u, 1.0 - w, w
         bil = (f0u * f0w) * P[0, 0] + (f0u * f1w) * P[0, 1] + (f1u * f0w) * P[1, 0] + (f1u * f1w) * P[1, 1]
-        q = f0u * c0w[0] + f1u * c1w[0] + f0w * cu0[0] + f1w * cu1[0] - bil
-        if not derivs:
-            return q
-        shape = q.shape
+        q: FloatArray = f0u * c0w[0] + f1u * c1w[0] + f0w * cu0[0] + f1w * cu1[0] - bil
+        return q
+
+    def _partials(self, u: FloatArray, w: FloatArray, jets: Sequence[Jet3]) -> Derivatives:
+        """The derivatives of :meth:`_value`, each of its shape."""
+        cu0, cu1, c0w, c1w = jets
+        P = self.corners
+        f0u, f1u, f0w, f1w = 1.0 - u, u, 1.0 - w, w
+        shape = np.broadcast_shapes(u.shape, w.shape, *(c[0].shape for c in jets))
         # d/du and d/dw of the bilinear corner term
         bil_u = f0w * (P[1, 0] - P[0, 0]) + f1w * (P[1, 1] - P[0, 1])
         bil_w = f0u * (P[0, 1] - P[0, 0]) + f1u * (P[1, 1] - P[1, 0])
@@ -108,26 +129,28 @@ class LinearCoons(Surface):
         qww = f0u * c0w[2] + f1u * c1w[2]
         return Derivatives(*(np.broadcast_to(x, shape).copy() for x in (qu, qw, quu, quw, qww)))
 
-    def _evaluate(self, u, w):
-        j = [self._jet(0, u), self._jet(1, u), self._jet(2, w), self._jet(3, w)]
-        return self._combine(u[..., None], w[..., None], *j, derivs=False)
+    def _jets(self, u: FloatArray, w: FloatArray) -> list[Jet3]:
+        return [self._jet(0, u), self._jet(1, u), self._jet(2, w), self._jet(3, w)]
 
-    def _derivatives(self, u, w):
-        j = [self._jet(0, u), self._jet(1, u), self._jet(2, w), self._jet(3, w)]
-        return self._combine(u[..., None], w[..., None], *j, derivs=True)
+    def _evaluate(self, u: FloatArray, w: FloatArray) -> FloatArray:
+        return self._value(u[..., None], w[..., None], self._jets(u, w))
 
-    def _grid_jets(self, us, ws):
-        ju = [tuple(x[:, None, :] for x in self._jet(k, us)) for k in (0, 1)]
-        jw = [tuple(x[None, :, :] for x in self._jet(k, ws)) for k in (2, 3)]
-        return ju + jw
+    def _derivatives(self, u: FloatArray, w: FloatArray) -> Derivatives:
+        return self._partials(u[..., None], w[..., None], self._jets(u, w))
 
-    def _grid(self, us, ws):
-        return self._combine(us[:, None, None], ws[None, :, None], *self._grid_jets(us, ws), derivs=False)
+    def _grid_jets(self, us: FloatArray, ws: FloatArray) -> list[Jet3]:
+        ju = [self._jet(k, us) for k in (0, 1)]
+        jw = [self._jet(k, ws) for k in (2, 3)]
+        return ([(a[:, None, :], b[:, None, :], c[:, None, :]) for a, b, c in ju]
+                + [(a[None, :, :], b[None, :, :], c[None, :, :]) for a, b, c in jw])
 
-    def _grid_derivatives(self, us, ws):
-        return self._combine(us[:, None, None], ws[None, :, None], *self._grid_jets(us, ws), derivs=True)
+    def _grid(self, us: FloatArray, ws: FloatArray) -> FloatArray:
+        return self._value(us[:, None, None], ws[None, :, None], self._grid_jets(us, ws))
 
-    def __repr__(self):
+    def _grid_derivatives(self, us: FloatArray, ws: FloatArray) -> Derivatives:
+        return self._partials(us[:, None, None], ws[None, :, None], self._grid_jets(us, ws))
+
+    def __repr__(self) -> str:
         return f"LinearCoons({self.c_u0!r}, {self.c_u1!r}, {self.c_0w!r}, {self.c_1w!r})"
 
 
@@ -144,7 +167,7 @@ _HERMITE_TO_BEZIER = np.array([[1.0, 0.0, 0.0, 0.0],
                                [0.0, 1.0, 0.0, 0.0]])
 
 
-def _hermite_basis(x: np.ndarray, n: int) -> np.ndarray:
+def _hermite_basis(x: FloatArray, n: int) -> FloatArray:
     """n-th derivative of [F1 F2 F3 F4](x), shape x.shape + (4,)."""
     if n == 0:
         mono = np.stack([x ** 3, x ** 2, x, np.ones_like(x)], axis=-1)
@@ -152,7 +175,8 @@ def _hermite_basis(x: np.ndarray, n: int) -> np.ndarray:
         mono = np.stack([3 * x ** 2, 2 * x, np.ones_like(x), np.zeros_like(x)], axis=-1)
     else:
         mono = np.stack([6 * x, 2 * np.ones_like(x), np.zeros_like(x), np.zeros_like(x)], axis=-1)
-    return mono @ _HERMITE.T
+    out: FloatArray = mono @ _HERMITE.T
+    return out
 
 
 class BicubicCoons(Surface):
@@ -185,7 +209,7 @@ class BicubicCoons(Surface):
 
     param_names = ("u", "w")
 
-    def __init__(self, corners, tangents_u, tangents_w, twists):
+    def __init__(self, corners: Any, tangents_u: Any, tangents_w: Any, twists: Any) -> None:
         arrs = {}
         for name, val in (("corners", corners), ("tangents_u", tangents_u), ("tangents_w", tangents_w),
                           ("twists", twists)):
@@ -208,43 +232,45 @@ class BicubicCoons(Surface):
         self.geometry = b
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return ((0.0, 1.0), (0.0, 1.0))
 
-    def bezier_net(self) -> np.ndarray:
+    def bezier_net(self) -> FloatArray:
         """The exact bicubic Bezier control net of this patch, shape (4, 4, 3).
 
         Each direction maps Hermite data to Bezier points by b0 = P0, b1 = P0 + P0'/3,
         b2 = P1 - P1'/3, b3 = P1; the inner points carry the twists (b11 = P00 + Pu00/3 + Pw00/3 + Puw00/9).
         """
         a = _HERMITE_TO_BEZIER
-        return np.einsum("ik,klc,jl->ijc", a, self.geometry, a)
+        out: FloatArray = np.einsum("ik,klc,jl->ijc", a, self.geometry, a)
+        return out
 
-    def _combine(self, fu, fw, expr):
+    def _combine(self, fu: FloatArray, fw: FloatArray, expr: str) -> FloatArray:
         if expr == "grid":
             # (nu, 4) x (4, 4, 3) -> (nu, 4, 3), then (nw, 4) @ -> (nu, nw, 3): two BLAS-friendly steps
             tmp = np.tensordot(fu, self.geometry, axes=(1, 0))
-            return np.matmul(fw, tmp)
-        return np.einsum(expr, fu, self.geometry, fw)
+            out: FloatArray = np.matmul(fw, tmp)
+            return out
+        return np.asarray(np.einsum(expr, fu, self.geometry, fw), dtype=np.float64)
 
-    def _evaluate(self, u, w):
+    def _evaluate(self, u: FloatArray, w: FloatArray) -> FloatArray:
         return self._combine(_hermite_basis(u, 0), _hermite_basis(w, 0), "...i,ijc,...j->...c")
 
-    def _all_derivatives(self, u, w, expr):
+    def _all_derivatives(self, u: FloatArray, w: FloatArray, expr: str) -> Derivatives:
         fu = [_hermite_basis(u, n) for n in range(3)]
         fw = [_hermite_basis(w, n) for n in range(3)]
         c = self._combine
         return Derivatives(c(fu[1], fw[0], expr), c(fu[0], fw[1], expr), c(fu[2], fw[0], expr),
                            c(fu[1], fw[1], expr), c(fu[0], fw[2], expr))
 
-    def _derivatives(self, u, w):
+    def _derivatives(self, u: FloatArray, w: FloatArray) -> Derivatives:
         return self._all_derivatives(u, w, "...i,ijc,...j->...c")
 
-    def _grid(self, us, ws):
+    def _grid(self, us: FloatArray, ws: FloatArray) -> FloatArray:
         return self._combine(_hermite_basis(us, 0), _hermite_basis(ws, 0), "grid")
 
-    def _grid_derivatives(self, us, ws):
+    def _grid_derivatives(self, us: FloatArray, ws: FloatArray) -> Derivatives:
         return self._all_derivatives(us, ws, "grid")
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"BicubicCoons(corners={self.corners.tolist()}, ...)"

@@ -27,8 +27,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _validate as V
-from .revolution import Revolution
 from ..splines import BSplineCurve
+from .revolution import Revolution
 
 __all__ = ["MUG_VERTICES", "MUG_DEGREE", "mug_profile", "mug"]
 

@@ -23,12 +23,24 @@ coordinates, including the mixed and second derivatives.
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .. import _validate as V
+from .._types import FloatArray, IndexArray
 from ..base import Derivatives, Surface
-from ..basis import (bezier_knots, check_degree, check_knots, dense_basis, find_span, local_basis, local_values,
-                    open_uniform_knots)
+from ..basis import (
+    bezier_knots,
+    check_degree,
+    check_knots,
+    dense_basis,
+    find_span,
+    local_basis,
+    local_values,
+    open_uniform_knots,
+)
+from ..quadrature import interior_breaks
 from ..transforms import apply_points
 
 __all__ = ["BezierSurface", "BSplineSurface"]
@@ -42,11 +54,11 @@ _BLOCK = 4096
 _TABLE_LIMIT = 1 << 22
 
 
-def _check_net(net) -> np.ndarray:
+def _check_net(net: Any) -> FloatArray:
     return V.net("net", net, min_u=2, min_v=2)
 
 
-def _check_net_weights(weights, shape) -> np.ndarray:
+def _check_net_weights(weights: Any, shape: tuple[int, int]) -> FloatArray:
     w = V.finite_array("weights", weights)
     if w.shape != shape:
         raise ValueError(f"weights: expected shape {shape} (one weight per net point), got shape {w.shape}")
@@ -56,7 +68,8 @@ def _check_net_weights(weights, shape) -> np.ndarray:
     return w
 
 
-def _rational_surface_derivatives(s00, s10, s01, s20, s11, s02) -> tuple[np.ndarray, Derivatives]:
+def _rational_surface_derivatives(s00: FloatArray, s10: FloatArray, s01: FloatArray, s20: FloatArray,
+                                  s11: FloatArray, s02: FloatArray) -> tuple[FloatArray, Derivatives]:
     """Q and its derivatives from the homogeneous surface [A, h] and its partials.
 
     Quotient rule: with Q = A / h,
@@ -80,7 +93,8 @@ class _TensorPatch(Surface):
 
     param_names = ("u", "w")
 
-    def _setup(self, net, pu, pv, ku, kv, weights):
+    def _setup(self, net: FloatArray, pu: int, pv: int, ku: FloatArray, kv: FloatArray,
+               weights: FloatArray | None) -> None:
         self._pu, self._pv = pu, pv
         self._n, self._m = net.shape[0], net.shape[1]
         self._ku, self._kv = ku, kv
@@ -111,29 +125,33 @@ class _TensorPatch(Surface):
         self._domain = ((float(ku[pu]), float(ku[self._n])), (float(kv[pv]), float(kv[self._m])))
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return self._domain
+
+    def breakpoints(self) -> tuple[FloatArray, FloatArray]:
+        """The distinct interior knots in u and in w (C^(degree - multiplicity) there)."""
+        (u0, u1), (v0, v1) = self._domain
+        return interior_breaks(self._ku, u0, u1), interior_breaks(self._kv, v0, v1)
 
     @property
     def is_rational(self) -> bool:
         return self._rational
 
     # -- tensor grid -------------------------------------------------------
-    def _contract_w(self, bv: np.ndarray) -> np.ndarray:
+    def _contract_w(self, bv: FloatArray) -> FloatArray:
         """(len(ws), m) basis -> the net contracted along w, as (n, len(ws) * dim)."""
         y = bv @ self._ctrl_wt  # (Nw, n * dim)
         nw = bv.shape[0]
-        return np.ascontiguousarray(y.reshape(nw, self._n, self._dim).transpose(1, 0, 2)).reshape(self._n, nw * self._dim)
+        by_u = np.ascontiguousarray(y.reshape(nw, self._n, self._dim).transpose(1, 0, 2))
+        return by_u.reshape(self._n, nw * self._dim)
 
-    def _grid(self, us, vs):
+    def _grid(self, us: FloatArray, vs: FloatArray) -> FloatArray:
         bu = dense_basis(self._ku, self._pu, self._n, us)[0]
         bv = dense_basis(self._kv, self._pv, self._m, vs)[0]
-        out = (bu @ self._contract_w(bv)).reshape(us.shape[0], vs.shape[0], self._dim)
-        if not self._rational:
-            return out
-        return out[..., :3] / out[..., 3:]
+        out: FloatArray = (bu @ self._contract_w(bv)).reshape(us.shape[0], vs.shape[0], self._dim)
+        return out if not self._rational else out[..., :3] / out[..., 3:]
 
-    def _grid_derivatives(self, us, vs):
+    def _grid_derivatives(self, us: FloatArray, vs: FloatArray) -> Derivatives:
         nu, nw, d = us.shape[0], vs.shape[0], self._dim
         bu = dense_basis(self._ku, self._pu, self._n, us, 2)  # (3, Nu, n)
         bv = dense_basis(self._kv, self._pv, self._m, vs, 2)  # (3, Nw, m)
@@ -141,7 +159,7 @@ class _TensorPatch(Surface):
         # block: the outputs dominate the cost (memory bound), and one allocation instead of
         # several large ones avoids fresh page faults per array
         y = [self._contract_w(bv[k]) for k in range(3)]
-        pairs = ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2))  # Qu Qw Quu Quw Qww
+        pairs: tuple[tuple[int, int], ...] = ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2))  # Qu Qw Quu Quw Qww
         if self._rational:
             pairs = ((0, 0),) + pairs
         out = np.empty((len(pairs), nu, nw * d))
@@ -153,15 +171,17 @@ class _TensorPatch(Surface):
         return _rational_surface_derivatives(out[0], out[1], out[2], out[3], out[4], out[5])[1]
 
     # -- scattered points --------------------------------------------------
-    def _gather(self, su: np.ndarray, sv: np.ndarray) -> np.ndarray:
+    def _gather(self, su: IndexArray, sv: IndexArray) -> FloatArray:
         """Active control points of each point's span pair, ``(N, (pu+1)(pv+1), dim)``."""
         if self._table is not None:
             rows = (su - self._pu) * (self._m - self._pv) + (sv - self._pv)
-            return np.take(self._table, rows, axis=0).reshape(su.shape[0], -1, self._dim)
+            out: FloatArray = np.take(self._table, rows, axis=0).reshape(su.shape[0], -1, self._dim)
+            return out
         base = (su - self._pu) * self._m + (sv - self._pv)
-        return np.take(self._ctrl_flat, base[:, None] + self._block, axis=0)
+        out = np.take(self._ctrl_flat, base[:, None] + self._block, axis=0)
+        return out
 
-    def _evaluate(self, u, v):
+    def _evaluate(self, u: FloatArray, v: FloatArray) -> FloatArray:
         shape = u.shape
         uf, vf = u.ravel(), v.ravel()
         total = uf.shape[0]
@@ -179,11 +199,11 @@ class _TensorPatch(Surface):
             out = out[:, :3] / out[:, 3:]
         return out.reshape(shape + (3,))
 
-    def _derivatives(self, u, v):
+    def _derivatives(self, u: FloatArray, v: FloatArray) -> Derivatives:
         shape = u.shape
         uf, vf = u.ravel(), v.ravel()
         total = uf.shape[0]
-        pairs = ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2))  # Qu Qw Quu Quw Qww
+        pairs: tuple[tuple[int, int], ...] = ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2))  # Qu Qw Quu Quw Qww
         if self._rational:
             pairs = ((0, 0),) + pairs
         ku_idx = np.array([k for k, _ in pairs])
@@ -223,18 +243,18 @@ class BezierSurface(_TensorPatch):
         n and m (the text's orders are n + 1 and m + 1).
     """
 
-    def __init__(self, net):
+    def __init__(self, net: Any) -> None:
         arr = _check_net(net)
         self.net = arr
         self.degree_u = arr.shape[0] - 1
         self.degree_v = arr.shape[1] - 1
         self._setup(arr, self.degree_u, self.degree_v, bezier_knots(self.degree_u), bezier_knots(self.degree_v), None)
 
-    def transform(self, m) -> "BezierSurface":
+    def transform(self, m: Any) -> BezierSurface:
         """The same Bézier surface with its net moved by the affine ``m`` (exact)."""
         return BezierSurface(apply_points(self.net, V.matrix4("m", m)))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"BezierSurface(degree_u={self.degree_u}, degree_v={self.degree_v})"
 
 
@@ -265,7 +285,8 @@ class BSplineSurface(_TensorPatch):
         ``((knots_u[degree_u], knots_u[n]), (knots_v[degree_v], knots_v[m]))``.
     """
 
-    def __init__(self, net, degree_u=3, degree_v=3, knots_u=None, knots_v=None, weights=None):
+    def __init__(self, net: Any, degree_u: int = 3, degree_v: int = 3, knots_u: Any = None, knots_v: Any = None,
+                 weights: Any = None) -> None:
         arr = _check_net(net)
         n, m = arr.shape[0], arr.shape[1]
         pu = check_degree("degree_u", degree_u, n, points_name="net")
@@ -287,7 +308,7 @@ class BSplineSurface(_TensorPatch):
         self.weights = w
         self._setup(arr, pu, pv, ku, kv, w)
 
-    def transform(self, m) -> "BSplineSurface":
+    def transform(self, m: Any) -> BSplineSurface:
         """The same B-spline surface with its net moved by the affine ``m``.
 
         Exact for rational surfaces too (affine maps commute with the weighted average).
@@ -295,6 +316,6 @@ class BSplineSurface(_TensorPatch):
         return BSplineSurface(apply_points(self.net, V.matrix4("m", m)), self.degree_u, self.degree_v,
                               self.knots_u, self.knots_v, self.weights)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"BSplineSurface(net={self.net.shape[0]}x{self.net.shape[1]}, degree_u={self.degree_u}, "
                 f"degree_v={self.degree_v}, rational={self.is_rational}, domain={self.domain})")

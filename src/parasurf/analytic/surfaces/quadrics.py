@@ -11,9 +11,12 @@ The triaxial ellipsoid and the elliptic cone are not revolutions and are plain
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .. import _validate as V
+from .._types import FloatArray
 from ..base import Derivatives, Surface
 from ..curves import Ellipse, Hyperbola, Line, Parabola
 from .revolution import Revolution
@@ -41,13 +44,13 @@ class Sphere(Revolution):
 
     param_names = ("theta", "phi")
 
-    def __init__(self, r, center=(0.0, 0.0, 0.0)):
+    def __init__(self, r: float, center: Any = (0.0, 0.0, 0.0)) -> None:
         self.r = V.scalar("r", r, positive=True)
         self.center = V.point("center", center)
         super().__init__(Ellipse(self.r, self.r, t_range=(0.0, _PI), center=self.center),
                          axis_point=self.center, axis_direction=_X)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Sphere(r={self.r}, center={self.center.tolist()})"
 
 
@@ -65,20 +68,20 @@ class TriaxialEllipsoid(Surface):
 
     param_names = ("theta", "phi")
 
-    def __init__(self, a, b, c):
+    def __init__(self, a: float, b: float, c: float) -> None:
         self.a = V.scalar("a", a, positive=True)
         self.b = V.scalar("b", b, positive=True)
         self.c = V.scalar("c", c, positive=True)
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return ((0.0, _PI), (0.0, _TWO_PI))
 
-    def _evaluate(self, theta, phi):
+    def _evaluate(self, theta: FloatArray, phi: FloatArray) -> FloatArray:
         st = np.sin(theta)
         return np.stack([self.a * np.cos(theta), self.b * st * np.cos(phi), self.c * st * np.sin(phi)], axis=-1)
 
-    def _derivatives(self, theta, phi):
+    def _derivatives(self, theta: FloatArray, phi: FloatArray) -> Derivatives:
         a, b, c = self.a, self.b, self.c
         ct, st, cp, sp = np.cos(theta), np.sin(theta), np.cos(phi), np.sin(phi)
         zero = np.zeros_like(ct)
@@ -90,7 +93,7 @@ class TriaxialEllipsoid(Surface):
             Qvv=np.stack([zero, -b * st * cp, -c * st * sp], axis=-1),
         )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"TriaxialEllipsoid(a={self.a}, b={self.b}, c={self.c})"
 
 
@@ -119,20 +122,20 @@ class Ellipsoid(Revolution):
 
     param_names = ("theta", "phi")
 
-    def __new__(cls, *args, **kwargs):
+    def __new__(cls, *args: Any, **kwargs: Any) -> Any:
         # c given: the triaxial ellipsoid is not a revolution, so hand back that class instead
         c = args[2] if len(args) > 2 else kwargs.get("c")
         if c is not None:
             return TriaxialEllipsoid(*args, **kwargs)
         return super().__new__(cls)
 
-    def __init__(self, a, b, c=None):
+    def __init__(self, a: float, b: float, c: float | None = None) -> None:
         self.a = V.scalar("a", a, positive=True)
         self.b = V.scalar("b", b, positive=True)
         self.c = None
         super().__init__(Ellipse(self.a, self.b, t_range=(0.0, _PI)), axis_direction=_X)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Ellipsoid(a={self.a}, b={self.b})"
 
 
@@ -154,7 +157,7 @@ class Torus(Revolution):
 
     param_names = ("theta", "phi")
 
-    def __init__(self, h, k, a, b):
+    def __init__(self, h: float, k: float, a: float, b: float) -> None:
         self.h = V.scalar("h", h)
         self.k = V.scalar("k", k, positive=True)
         self.a = V.scalar("a", a, positive=True)
@@ -164,7 +167,7 @@ class Torus(Revolution):
                              f"semi-axis b = {self.b} (k > b, else the torus intersects itself), got {self.k}")
         super().__init__(Ellipse(self.a, self.b, center=(self.h, self.k, 0.0)), axis_direction=_X)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Torus(h={self.h}, k={self.k}, a={self.a}, b={self.b})"
 
 
@@ -181,12 +184,12 @@ class Paraboloid(Revolution):
 
     param_names = ("theta", "phi")
 
-    def __init__(self, a, theta_max):
+    def __init__(self, a: float, theta_max: float) -> None:
         self.a = V.scalar("a", a, positive=True)
         self.theta_max = V.scalar("theta_max", theta_max, positive=True)
         super().__init__(Parabola(self.a, self.theta_max), axis_direction=_X)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Paraboloid(a={self.a}, theta_max={self.theta_max})"
 
 
@@ -205,7 +208,7 @@ class Hyperboloid(Revolution):
 
     param_names = ("theta", "phi")
 
-    def __init__(self, a, b, theta_max):
+    def __init__(self, a: float, b: float, theta_max: float) -> None:
         self.a = V.scalar("a", a, positive=True)
         self.b = V.scalar("b", b, positive=True)
         self.theta_max = V.scalar("theta_max", theta_max, positive=True)
@@ -214,7 +217,7 @@ class Hyperboloid(Revolution):
                              f"got {self.theta_max}")
         super().__init__(Hyperbola(self.a, self.b, self.theta_max), axis_direction=_X)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Hyperboloid(a={self.a}, b={self.b}, theta_max={self.theta_max})"
 
 
@@ -230,7 +233,7 @@ class HyperboloidOneSheet(Revolution):
 
     param_names = ("t", "phi")
 
-    def __init__(self, p1, p2):
+    def __init__(self, p1: Any, p2: Any) -> None:
         self.p1 = V.point("p1", p1)
         self.p2 = V.point("p2", p2)
         line = Line(self.p1, self.p2)
@@ -249,7 +252,7 @@ class HyperboloidOneSheet(Revolution):
         d = self.p2 - self.p1
         return float(abs(self.p1[1] * self.p2[2] - self.p1[2] * self.p2[1]) / np.hypot(d[1], d[2]))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"HyperboloidOneSheet({self.p1.tolist()}, {self.p2.tolist()})"
 
 
@@ -268,12 +271,12 @@ class Cylinder(Revolution):
 
     param_names = ("t", "phi")
 
-    def __init__(self, r, length):
+    def __init__(self, r: float, length: float) -> None:
         self.r = V.scalar("r", r, positive=True)
         self.length = V.scalar("length", length, positive=True)
         super().__init__(Line((0.0, self.r, 0.0), (self.length, self.r, 0.0)), axis_direction=_X)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Cylinder(r={self.r}, length={self.length})"
 
 
@@ -292,7 +295,7 @@ class Cone(Revolution):
 
     param_names = ("t", "phi")
 
-    def __init__(self, r1, r2, length):
+    def __init__(self, r1: float, r2: float, length: float) -> None:
         self.r1 = V.scalar("r1", r1, nonnegative=True)
         self.r2 = V.scalar("r2", r2, nonnegative=True)
         self.length = V.scalar("length", length, positive=True)
@@ -306,7 +309,7 @@ class Cone(Revolution):
         """Signed half-angle of the cone, atan((r2 - r1) / length)."""
         return float(np.arctan2(self.r2 - self.r1, self.length))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Cone(r1={self.r1}, r2={self.r2}, length={self.length})"
 
 
@@ -325,7 +328,7 @@ class EllipticCone(Surface):
 
     param_names = ("u", "w")
 
-    def __init__(self, a, b, c, u_range=(0.0, 1.0)):
+    def __init__(self, a: float, b: float, c: float, u_range: Any = (0.0, 1.0)) -> None:
         self.a = V.scalar("a", a, positive=True)
         self.b = V.scalar("b", b, positive=True)
         self.c = V.scalar("c", c, positive=True)
@@ -335,13 +338,13 @@ class EllipticCone(Surface):
         self.u_range = (lo, hi)
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return (self.u_range, (0.0, _TWO_PI))
 
-    def _evaluate(self, u, w):
+    def _evaluate(self, u: FloatArray, w: FloatArray) -> FloatArray:
         return np.stack([self.a * u * np.cos(w), self.b * u * np.sin(w), self.c * u], axis=-1)
 
-    def _derivatives(self, u, w):
+    def _derivatives(self, u: FloatArray, w: FloatArray) -> Derivatives:
         # Ex. 6-11 lists exactly these partial derivatives
         a, b, c = self.a, self.b, self.c
         cw, sw = np.cos(w), np.sin(w)
@@ -354,5 +357,5 @@ class EllipticCone(Surface):
             Qvv=np.stack([-a * u * cw, -b * u * sw, zero], axis=-1),
         )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"EllipticCone(a={self.a}, b={self.b}, c={self.c}, u_range={self.u_range})"

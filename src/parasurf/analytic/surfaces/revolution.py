@@ -11,30 +11,28 @@ form
 which for the x axis and a profile in the xy plane is exactly Eq. 6-1,
 Q = [x(t)  y(t) cos(phi)  y(t) sin(phi)], and for any axis is the same point as the
 text's matrix chain of Eq. 6-9 without its singular case (axis already along x).
-The derivatives are those of Eq. 6-11 / 6-12, formed from the profile's exact
-derivatives and the rotation's derivatives in phi.
-
-The text's matrix form is offered too, so worked examples can be reproduced the way
-the book does: :func:`s_matrix` is [S] of Eq. 6-8 / 6-10 (and its phi-derivatives
-for Eq. 6-12), :func:`axis_alignment` is the chain [Tr][Rx][Ry][R̄y] of Eq. 6-9 built
-from Eq. 3-22 to 3-24, and :func:`matrix_form_point` evaluates
-Q = [T][N][G][S][Tr_x][M2]^-1.
+Derivatives per Eq. 6-11 / 6-12. The text's matrix form is offered too (:func:`s_matrix`,
+:func:`axis_alignment`, :func:`matrix_form_point`; see ``docs/analytic.md``).
 """
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from .. import _validate as V
+from .._types import FloatArray
 from ..base import Curve, Derivatives, Surface
+from ..quadrature import interior_breaks
+
+Split = tuple[FloatArray, FloatArray, FloatArray]
 
 __all__ = ["Revolution", "s_matrix", "AxisAlignment", "axis_alignment", "matrix_form_point"]
 
 _TWO_PI = 2.0 * np.pi
 
 
-def s_matrix(phi, derivative: int = 0) -> np.ndarray:
+def s_matrix(phi: Any, derivative: int = 0) -> FloatArray:
     """The rotation matrix [S] of Eq. 6-8 / 6-10 (about x, profile in the xy plane), or its derivative.
 
     Parameters
@@ -75,29 +73,29 @@ class AxisAlignment(NamedTuple):
     is the placement ``[R̄y]^-1 [Ry]^-1 [Rx]^-1 [Tr]^-1``.
     """
 
-    a0: np.ndarray
-    c: np.ndarray
+    a0: FloatArray
+    c: FloatArray
     d: float
-    Tr: np.ndarray
-    Rx: np.ndarray
-    Ry: np.ndarray
-    Ry_bar: np.ndarray
-    M1: np.ndarray
-    M2: np.ndarray
-    M2_inv: np.ndarray
+    Tr: FloatArray
+    Rx: FloatArray
+    Ry: FloatArray
+    Ry_bar: FloatArray
+    M1: FloatArray
+    M2: FloatArray
+    M2_inv: FloatArray
 
-    def tr_x(self, h: float) -> np.ndarray:
+    def tr_x(self, h: float) -> FloatArray:
         """Translation by ``h`` along x, the [Tr_x] placing the profile's center on the aligned axis."""
         m = np.eye(4)
         m[3, 0] = V.scalar("h", h)
         return m
 
-    def placement(self, h: float = 0.0) -> np.ndarray:
+    def placement(self, h: float = 0.0) -> FloatArray:
         """[Tr_x(h)][M2]^-1: from the x-axis construction of Eq. 6-9 to its place in space."""
         return self.tr_x(h) @ self.M2_inv
 
 
-def axis_alignment(axis_point, axis_direction) -> AxisAlignment:
+def axis_alignment(axis_point: Any, axis_direction: Any) -> AxisAlignment:
     """Build the text's chain [Tr][Rx][Ry][R̄y] of Eq. 6-9 from Eq. 3-22 to 3-24.
 
     Parameters
@@ -144,7 +142,7 @@ def axis_alignment(axis_point, axis_direction) -> AxisAlignment:
     return AxisAlignment(a0, c, d, tr, rx, ry, ry_bar, m1, m2, m2_inv)
 
 
-def matrix_form_point(tng, phi, placement=None) -> np.ndarray:
+def matrix_form_point(tng: Any, phi: Any, placement: Any = None) -> FloatArray:
     """Q = [T][N][G] [S(phi)] [placement] in homogeneous coordinates (Eq. 6-7, 6-9).
 
     Parameters
@@ -166,7 +164,8 @@ def matrix_form_point(tng, phi, placement=None) -> np.ndarray:
     q = np.einsum("...i,...ij->...j", row, s)
     if placement is not None:
         q = q @ V.matrix4("placement", placement)
-    return q
+    out: FloatArray = q
+    return out
 
 
 class Revolution(Surface):
@@ -194,7 +193,8 @@ class Revolution(Surface):
 
     param_names = ("t", "phi")
 
-    def __init__(self, profile, axis_point=(0.0, 0.0, 0.0), axis_direction=(1.0, 0.0, 0.0), angle=_TWO_PI):
+    def __init__(self, profile: Curve, axis_point: Any = (0.0, 0.0, 0.0), axis_direction: Any = (1.0, 0.0, 0.0),
+                 angle: float = _TWO_PI) -> None:
         if not isinstance(profile, Curve):
             raise ValueError(f"profile: expected a parasurf Curve, got {type(profile).__name__}")
         if profile.max_derivative < 2:
@@ -209,8 +209,68 @@ class Revolution(Surface):
         self.angle = min(angle, _TWO_PI)
 
     @property
-    def domain(self):
-        return (tuple(self.profile.domain), (0.0, self.angle))
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        lo, hi = self.profile.domain
+        return ((lo, hi), (0.0, self.angle))
+
+    def breakpoints(self) -> tuple[FloatArray, FloatArray]:
+        """The profile's breakpoints and its axis crossings in t (|Q_t x Q_phi| has a kink where
+        rho = 0); none in phi."""
+        lo, hi = self.profile.domain
+        return interior_breaks(np.concatenate([self.profile.breakpoints(), self.axis_touches()]), lo, hi), np.empty(0)
+
+    def axial_radial(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Axial coordinate z(t), squared radius rho(t)^2 and z'(t) of the profile about the axis.
+
+        Parameters
+        ----------
+        t : ndarray, any shape
+            Profile parameters in its domain.
+
+        Returns
+        -------
+        (ndarray, ndarray, ndarray), each ``t.shape``
+        """
+        d = self.axis_direction
+        p = self.profile.evaluate(t) - self.axis_point
+        z = p @ d
+        rho2 = np.maximum(np.einsum("...i,...i->...", p, p) - z * z, 0.0)
+        dz = self.profile.derivative(t, 1) @ d
+        return z, rho2, dz
+
+    def axis_touches(self, n: int = 1025, iterations: int = 60) -> FloatArray:
+        """Interior profile parameters where the profile meets the axis (rho = 0).
+
+        Found as the zeros of d(rho^2)/dt = 2 (w . w' - z z') bracketed on ``n`` samples and
+        refined by bisection, kept where rho <= 1e-9 of the profile's extent.
+
+        Returns
+        -------
+        ndarray, (k,)
+        """
+        lo, hi = self.profile.domain
+        d = self.axis_direction
+
+        def g(tt: FloatArray) -> FloatArray:
+            w = self.profile.evaluate(tt) - self.axis_point
+            dw = self.profile.derivative(tt, 1)
+            out: FloatArray = np.einsum("...i,...i->...", w, dw) - (w @ d) * (dw @ d)
+            return out
+
+        t = np.linspace(lo, hi, n)
+        gt = g(t)
+        idx = np.nonzero((gt[:-1] < 0) & (gt[1:] >= 0))[0]       # minima of rho^2
+        if idx.size == 0:
+            return np.empty(0)
+        left, right = t[idx], t[idx + 1]
+        for _ in range(iterations):
+            mid = 0.5 * (left + right)
+            neg = g(mid) < 0
+            left, right = np.where(neg, mid, left), np.where(neg, right, mid)
+        roots = 0.5 * (left + right)
+        _, rho2, _ = self.axial_radial(roots)
+        tol = 1e-9 * max(self.profile.extent(), 1e-300)
+        return roots[np.sqrt(rho2) <= tol]
 
     @property
     def is_full_turn(self) -> bool:
@@ -218,7 +278,7 @@ class Revolution(Surface):
         return self.angle >= _TWO_PI * (1.0 - 1e-12)
 
     # -- the rotation split of a profile point / vector ---------------------
-    def _split_point(self, p):
+    def _split_point(self, p: FloatArray) -> Split:
         """Axial part (with a0), radial part and n x radial of P - a0; each (..., 3)."""
         n = self.axis_direction
         w = p - self.axis_point
@@ -226,24 +286,24 @@ class Revolution(Surface):
         wr = w - wa
         return self.axis_point + wa, wr, np.cross(n, wr)
 
-    def _split_vector(self, v):
+    def _split_vector(self, v: FloatArray) -> Split:
         n = self.axis_direction
         va = (v @ n)[..., None] * n
         return va, v - va, np.cross(n, v)
 
     # -- hooks --------------------------------------------------------------
-    def _evaluate(self, t, phi):
+    def _evaluate(self, t: FloatArray, phi: FloatArray) -> FloatArray:
         base, r, b = self._split_point(self.profile._evaluate(t))
         return base + r * np.cos(phi)[..., None] + b * np.sin(phi)[..., None]
 
-    def _grid(self, ts, phis):
+    def _grid(self, ts: FloatArray, phis: FloatArray) -> FloatArray:
         base, r, b = self._split_point(self.profile._evaluate(ts))
         c = np.cos(phis)[None, :, None]
         s = np.sin(phis)[None, :, None]
         return base[:, None, :] + r[:, None, :] * c + b[:, None, :] * s
 
     @staticmethod
-    def _assemble(p0, p1, p2, c, s) -> Derivatives:
+    def _assemble(p0: Split, p1: Split, p2: Split, c: FloatArray, s: FloatArray) -> Derivatives:
         """Eq. 6-11 / 6-12 from the split profile point (p0), first (p1) and second (p2) derivatives."""
         _, r0, b0 = p0
         a1, r1, b1 = p1
@@ -256,18 +316,19 @@ class Revolution(Surface):
             Qvv=-r0 * c - b0 * s,
         )
 
-    def _derivatives(self, t, phi):
+    def _derivatives(self, t: FloatArray, phi: FloatArray) -> Derivatives:
         prof = self.profile
         p0 = self._split_point(prof._evaluate(t))
         p1 = self._split_vector(prof._derivative(t, 1))
         p2 = self._split_vector(prof._derivative(t, 2))
         return self._assemble(p0, p1, p2, np.cos(phi)[..., None], np.sin(phi)[..., None])
 
-    def _grid_derivatives(self, ts, phis):
+    def _grid_derivatives(self, ts: FloatArray, phis: FloatArray) -> Derivatives:
         prof = self.profile
 
-        def col(parts):
-            return tuple(x[:, None, :] for x in parts)
+        def col(parts: Split) -> Split:
+            a, r, b = parts
+            return a[:, None, :], r[:, None, :], b[:, None, :]
 
         p0 = col(self._split_point(prof._evaluate(ts)))
         p1 = col(self._split_vector(prof._derivative(ts, 1)))
@@ -276,6 +337,6 @@ class Revolution(Surface):
         d = self._assemble(p0, p1, p2, np.cos(phis)[None, :, None], np.sin(phis)[None, :, None])
         return Derivatives(*(np.broadcast_to(x, shape).copy() for x in d))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"{type(self).__name__}({self.profile!r}, axis_point={self.axis_point.tolist()}, "
                 f"axis_direction={self.axis_direction.tolist()}, angle={self.angle})")

@@ -11,10 +11,16 @@ Both have ``param_names = ("u", "w")``, domain ((0, 1), (0, 1)), exact derivativ
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .. import _validate as V
+from .._types import FloatArray
 from ..base import Curve, Derivatives, Surface
+from ..quadrature import interior_breaks
+
+Jet3 = tuple[FloatArray, FloatArray, FloatArray]
 
 __all__ = ["Bilinear", "Ruled"]
 
@@ -37,7 +43,7 @@ class Bilinear(Surface):
 
     param_names = ("u", "w")
 
-    def __init__(self, p00, p01, p10, p11):
+    def __init__(self, p00: Any, p01: Any, p10: Any, p11: Any) -> None:
         self.p00 = V.point("p00", p00)
         self.p01 = V.point("p01", p01)
         self.p10 = V.point("p10", p10)
@@ -52,26 +58,26 @@ class Bilinear(Surface):
         self._d = self.p11 - self.p10 - self.p01 + self.p00
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return ((0.0, 1.0), (0.0, 1.0))
 
-    def _evaluate(self, u, w):
+    def _evaluate(self, u: FloatArray, w: FloatArray) -> FloatArray:
         u, w = u[..., None], w[..., None]
         return self._a + self._b * u + self._c * w + self._d * (u * w)
 
-    def _derivatives(self, u, w):
+    def _derivatives(self, u: FloatArray, w: FloatArray) -> Derivatives:
         u, w = u[..., None], w[..., None]
         z = np.zeros(u.shape[:-1] + (3,))
         return Derivatives(self._b + self._d * w, self._c + self._d * u, z, z + self._d, z.copy())
 
-    def _grid(self, us, ws):
+    def _grid(self, us: FloatArray, ws: FloatArray) -> FloatArray:
         return self._evaluate(us[:, None], ws[None, :])
 
-    def _grid_derivatives(self, us, ws):
+    def _grid_derivatives(self, us: FloatArray, ws: FloatArray) -> Derivatives:
         uu, ww = np.broadcast_arrays(us[:, None], ws[None, :])
         return self._derivatives(uu, ww)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Bilinear({self.p00.tolist()}, {self.p01.tolist()}, {self.p10.tolist()}, {self.p11.tolist()})"
 
 
@@ -91,18 +97,23 @@ class Ruled(Surface):
 
     param_names = ("u", "w")
 
-    def __init__(self, c0, c1):
+    def __init__(self, c0: Curve, c1: Curve) -> None:
         for name, c in (("c0", c0), ("c1", c1)):
             if not isinstance(c, Curve):
                 raise ValueError(f"{name}: expected a parasurf Curve, got {type(c).__name__}")
         self.c0, self.c1 = c0, c1
         self._map = [(float(c.domain[0]), float(c.domain[1] - c.domain[0])) for c in (c0, c1)]
 
+    def breakpoints(self) -> tuple[FloatArray, FloatArray]:
+        """None in u (the rulings are straight); in w both curves' breakpoints mapped onto [0, 1]."""
+        bw = [(c.breakpoints() - a) / length for c, (a, length) in zip((self.c0, self.c1), self._map)]
+        return np.empty(0), interior_breaks(np.concatenate(bw), 0.0, 1.0)
+
     @property
-    def domain(self):
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return ((0.0, 1.0), (0.0, 1.0))
 
-    def _curve_jets(self, w):
+    def _curve_jets(self, w: FloatArray) -> list[Jet3]:
         """Values, first and second w-derivatives of both curves at w (chain rule of the domain map)."""
         out = []
         for c, (a, L) in zip((self.c0, self.c1), self._map):
@@ -110,32 +121,30 @@ class Ruled(Surface):
             out.append((c._evaluate(t), L * c._derivative(t, 1), L * L * c._derivative(t, 2)))
         return out
 
-    def _evaluate(self, u, w):
+    def _evaluate(self, u: FloatArray, w: FloatArray) -> FloatArray:
         t0 = np.clip(self._map[0][0] + self._map[0][1] * w, *self.c0.domain)
         t1 = np.clip(self._map[1][0] + self._map[1][1] * w, *self.c1.domain)
         u = u[..., None]
         return (1.0 - u) * self.c0._evaluate(t0) + u * self.c1._evaluate(t1)
 
     @staticmethod
-    def _combine(u, j0, j1):
+    def _combine(u: FloatArray, j0: Jet3, j1: Jet3) -> Derivatives:
         (a0, a1, a2), (b0, b1, b2) = j0, j1
         z = np.zeros(np.broadcast_shapes(u.shape[:-1] + (3,), a0.shape))
         return Derivatives(b0 - a0 + z, (1.0 - u) * a1 + u * b1, z, b1 - a1 + z, (1.0 - u) * a2 + u * b2)
 
-    def _derivatives(self, u, w):
+    def _derivatives(self, u: FloatArray, w: FloatArray) -> Derivatives:
         j0, j1 = self._curve_jets(w)
         return self._combine(u[..., None], j0, j1)
 
-    def _grid(self, us, ws):
+    def _grid(self, us: FloatArray, ws: FloatArray) -> FloatArray:
         j0, j1 = self._curve_jets(ws)
         u = us[:, None, None]
         return (1.0 - u) * j0[0][None] + u * j1[0][None]
 
-    def _grid_derivatives(self, us, ws):
-        j0, j1 = self._curve_jets(ws)
-        j0 = tuple(x[None] for x in j0)
-        j1 = tuple(x[None] for x in j1)
-        return self._combine(us[:, None, None], j0, j1)
+    def _grid_derivatives(self, us: FloatArray, ws: FloatArray) -> Derivatives:
+        (a0, a1, a2), (b0, b1, b2) = self._curve_jets(ws)
+        return self._combine(us[:, None, None], (a0[None], a1[None], a2[None]), (b0[None], b1[None], b2[None]))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Ruled({self.c0!r}, {self.c1!r})"
