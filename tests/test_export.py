@@ -25,7 +25,9 @@ from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape, TopoDS_Shell, TopoDS_Solid
 
 import parasurf
-from parasurf.io import export as E
+from parasurf.io import atomic, export, step
+from parasurf.kernel import exchange, prepare, props
+from parasurf.kernel import mesh as kernel_mesh
 from parasurf.errors import CheckFailed, KernelError
 
 PI = math.pi
@@ -107,7 +109,7 @@ def cube():
 @pytest.mark.parametrize("unit", ["mm", "inch", "m"])
 def test_unit_round_trip_keeps_the_size(tmp_path, cube, unit):
     path = tmp_path / "cube.stp"
-    report = E.export_step(cube, path, unit=unit)
+    report = export.export_step(cube, path, unit=unit)
     text = path.read_text()
     # The file declares its unit ...
     declared = {"mm": r"SI_UNIT\(\.MILLI\.,\.METRE\.\)", "m": r"LENGTH_UNIT\(\)\s*NAMED_UNIT\(\*\)\s*SI_UNIT\(\$,\.METRE\.\)",
@@ -129,15 +131,15 @@ def test_centroid_property_is_in_file_units(tmp_path, unit):
     # OCCT writes XCAFDoc_Centroid unscaled into the file's geometric context; the export
     # compensates. The cube's centre is at (100, 50, 20) mm.
     path = tmp_path / "off.stp"
-    E.export_step(bd.Pos(100, 50, 20) * bd.Box(10, 10, 10), path, unit=unit)
+    export.export_step(bd.Pos(100, 50, 20) * bd.Box(10, 10, 10), path, unit=unit)
     (centre,) = step_floats(path.read_text(), r"CARTESIAN_POINT\(\s*'centre point'\s*,\s*\(([^)]*)\)\s*\)")
     np.testing.assert_allclose(centre, np.array([100.0, 50.0, 20.0]) / MM_PER[unit], rtol=1e-11)
 
 
 def test_mm_and_inch_files_describe_the_same_solid(tmp_path):
     torus = bd.Solid.make_torus(20, 3)
-    a = E.export_step(torus, tmp_path / "a.stp", unit="mm")
-    b = E.export_step(torus, tmp_path / "b.stp", unit="inch")
+    a = export.export_step(torus, tmp_path / "a.stp", unit="mm")
+    b = export.export_step(torus, tmp_path / "b.stp", unit="inch")
     assert bd.import_step(tmp_path / "b.stp").volume == pytest.approx(bd.import_step(tmp_path / "a.stp").volume, rel=1e-9)
     assert a.items[0].volume == pytest.approx(2 * PI ** 2 * 20 * 9, rel=1e-9)
     assert b.items[0].reimport.volume <= 1e-9
@@ -149,7 +151,7 @@ def test_mm_and_inch_files_describe_the_same_solid(tmp_path):
                                             ("AP242", "AP242_MANAGED_MODEL_BASED_3D_ENGINEERING")])
 def test_schema_is_declared_and_reads_back(tmp_path, cube, schema, header):
     path = tmp_path / "c.stp"
-    report = E.export_step([("c", cube), ("s", bd.Solid.make_sphere(5))], path, schema=schema)
+    report = export.export_step([("c", cube), ("s", bd.Solid.make_sphere(5))], path, schema=schema)
     m = re.search(r"FILE_SCHEMA\s*\(\s*\(\s*'([^']*)'", path.read_text())
     assert m and m.group(1).startswith(header)
     assert report.schema == schema
@@ -165,11 +167,11 @@ def test_names_and_colours_are_in_the_file_and_read_back(tmp_path, cube):
     items = [("bracket", cube, (0.1, 0.5, 0.9)),
              ("ball", bd.Pos(30, 0, 0) * bd.Solid.make_sphere(5), (1.0, 0.0, 0.25)),
              ("ring", bd.Pos(-60, 0, 0) * bd.Solid.make_torus(20, 3))]
-    report = E.export_step(items, path)
+    report = export.export_step(items, path)
     text = path.read_text()
     assert re.findall(r"PRODUCT\('([^']*)'", text) == ["bracket", "ball", "ring"]
     colours = step_floats(text, r"COLOUR_RGB\('[^']*',([^)]*)\)")
-    expected = [(0.1, 0.5, 0.9), (1.0, 0.0, 0.25), E.DEFAULT_COLOR]
+    expected = [(0.1, 0.5, 0.9), (1.0, 0.0, 0.25), export.DEFAULT_COLOR]
     for want in expected:  # sRGB values as given (12 digits; OCCT passes them through linear RGB)
         assert any(np.allclose(c, want, atol=1e-8) for c in colours), (want, colours)
     assert [it.color for it in report.items] == expected
@@ -179,20 +181,20 @@ def test_names_and_colours_are_in_the_file_and_read_back(tmp_path, cube):
 def test_item_forms_and_overrides(tmp_path, cube):
     sphere = bd.Solid.make_sphere(5)
     part = parasurf.Part(name="globe", surface=parasurf.Sphere(5.0), color=(0.3, 0.2, 0.1))
-    r = E.export_step([cube, ("named", sphere), ("rgb", sphere, (0, 1, 0)), (part, sphere)], tmp_path / "f.stp")
+    r = export.export_step([cube, ("named", sphere), ("rgb", sphere, (0, 1, 0)), (part, sphere)], tmp_path / "f.stp")
     assert [it.name for it in r.items] == ["item1", "named", "rgb", "globe"]
-    assert [it.color for it in r.items] == [E.DEFAULT_COLOR, E.DEFAULT_COLOR, (0.0, 1.0, 0.0), (0.3, 0.2, 0.1)]
-    r = E.export_step([cube, sphere], tmp_path / "g.stp", names=["a", "b"], colors=[(1, 0, 0), (0, 0, 1)])
+    assert [it.color for it in r.items] == [export.DEFAULT_COLOR, export.DEFAULT_COLOR, (0.0, 1.0, 0.0), (0.3, 0.2, 0.1)]
+    r = export.export_step([cube, sphere], tmp_path / "g.stp", names=["a", "b"], colors=[(1, 0, 0), (0, 0, 1)])
     assert [(it.name, it.color) for it in r.items] == [("a", (1.0, 0.0, 0.0)), ("b", (0.0, 0.0, 1.0))]
     labelled = bd.Box(1, 2, 3)
     labelled.label = "labelled"
-    assert E.export_step(labelled, tmp_path / "h.stp").items[0].name == "labelled"
+    assert export.export_step(labelled, tmp_path / "h.stp").items[0].name == "labelled"
     # a bare TopoDS_Shape and a BrepBuild-like object with .shape
-    assert E.export_step(cube.wrapped, tmp_path / "i.stp").items[0].volume == pytest.approx(1000, rel=1e-12)
+    assert export.export_step(cube.wrapped, tmp_path / "i.stp").items[0].volume == pytest.approx(1000, rel=1e-12)
 
     class Built:
         shape = sphere
-    assert E.export_step([Built()], tmp_path / "j.stp").items[0].volume == pytest.approx(4 / 3 * PI * 125, rel=1e-9)
+    assert export.export_step([Built()], tmp_path / "j.stp").items[0].volume == pytest.approx(4 / 3 * PI * 125, rel=1e-9)
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -203,7 +205,7 @@ def test_item_forms_and_overrides(tmp_path, cube):
 ])
 def test_bad_arguments_are_value_errors_before_writing(tmp_path, cube, kwargs, match):
     with pytest.raises(ValueError, match=match):
-        E.export_step(cube, tmp_path / "x.stp", **kwargs)
+        export.export_step(cube, tmp_path / "x.stp", **kwargs)
     assert files(tmp_path) == []
 
 
@@ -211,12 +213,12 @@ def test_bad_items_are_value_errors(tmp_path, cube):
     for items, match in [([], "at least one"), ([42], r"items\[0\]"), ([("a", cube, (0, 0, 0), 4)], r"items\[0\]"),
                          ("name", "items")]:
         with pytest.raises(ValueError, match=match):
-            E.export_step(items, tmp_path / "x.stp")
+            export.export_step(items, tmp_path / "x.stp")
     part = parasurf.Part(name="alone", surface=parasurf.Sphere(5.0))
     with pytest.raises(ValueError, match=r"Part 'alone' alone.*\(part, shape\)"):
-        E.export_step([part], tmp_path / "x.stp")
+        export.export_step([part], tmp_path / "x.stp")
     with pytest.raises(ValueError, match="folder"):
-        E.export_step(cube, tmp_path)
+        export.export_step(cube, tmp_path)
     assert files(tmp_path) == []
 
 
@@ -225,7 +227,7 @@ def test_bad_items_are_value_errors(tmp_path, cube):
 def test_validation_properties_are_written_for_every_item(tmp_path, cube):
     path = tmp_path / "vp.stp"
     r, R = 5.0, 20.0
-    report = E.export_step([("cube", cube), ("ball", bd.Pos(40, 0, 0) * bd.Solid.make_sphere(r)),
+    report = export.export_step([("cube", cube), ("ball", bd.Pos(40, 0, 0) * bd.Solid.make_sphere(r)),
                             ("ring", bd.Pos(0, 80, 0) * bd.Solid.make_torus(R, 3))], path, unit="inch")
     text = path.read_text()
     kinds = re.findall(r"PROPERTY_DEFINITION\('geometric validation property',\s*'([^']*)'", text)
@@ -249,7 +251,7 @@ def test_faces_shells_and_compounds(tmp_path):
     shell = bd.Shell(bd.Box(10, 10, 10).faces()[:3])
     two = bd.Compound([bd.Box(10, 10, 10), bd.Pos(20, 0, 0) * bd.Solid.make_sphere(2)])
     path = tmp_path / "mixed.stp"
-    report = E.export_step([("face", face), ("shell", shell), ("two", two)], path, schema="AP242")
+    report = export.export_step([("face", face), ("shell", shell), ("two", two)], path, schema="AP242")
     f, s, t = report.items
     assert f.volume is None and f.area == pytest.approx(200.0, rel=1e-12) and f.n_solids == 0
     np.testing.assert_allclose(f.centroid, (0, 0, 0), atol=1e-12)
@@ -264,7 +266,7 @@ def test_faces_shells_and_compounds(tmp_path):
 
 
 def test_report_to_dict_is_json(tmp_path, cube):
-    report = E.export_step([("a", cube), ("f", bd.Face.make_rect(1, 1))], tmp_path / "r.stp")
+    report = export.export_step([("a", cube), ("f", bd.Face.make_rect(1, 1))], tmp_path / "r.stp")
     d = report.to_dict()
     again = json.loads(json.dumps(d))
     assert again["path"] == str(tmp_path / "r.stp") and again["unit"] == "mm" and again["schema"] == "AP214"
@@ -278,9 +280,9 @@ def test_report_to_dict_is_json(tmp_path, cube):
 def test_input_is_not_modified(tmp_path):
     sphere = bd.Pos(3, 4, 5) * bd.Solid.make_sphere(5)
     before = (len(sphere.faces()), sphere.wrapped.Location().Transformation().TranslationPart().Coord())
-    E.export_step(sphere, tmp_path / "s.stp")
-    E.export_stl(sphere, tmp_path / "s.stl")
-    E.export_gltf(sphere, tmp_path / "s.glb")
+    export.export_step(sphere, tmp_path / "s.stp")
+    export.export_stl(sphere, tmp_path / "s.stl")
+    export.export_gltf(sphere, tmp_path / "s.glb")
     assert (len(sphere.faces()), sphere.wrapped.Location().Transformation().TranslationPart().Coord()) == before
     face = sphere.faces()[0].wrapped
     assert BRep_Tool.Triangulation_s(face, TopLoc_Location()) is None  # meshing happened on a copy
@@ -300,25 +302,25 @@ def test_input_is_not_modified(tmp_path):
 ])
 def test_refusals_name_the_item_and_write_nothing(tmp_path, cube, bad, match):
     shape = bad()
-    for call in (lambda: E.export_step([("good", cube), ("culprit", shape)], tmp_path / "x.stp"),
-                 lambda: E.export_gltf([("good", cube), ("culprit", shape)], tmp_path / "x.glb")):
+    for call in (lambda: export.export_step([("good", cube), ("culprit", shape)], tmp_path / "x.stp"),
+                 lambda: export.export_gltf([("good", cube), ("culprit", shape)], tmp_path / "x.glb")):
         with pytest.raises(ValueError, match=rf"items\[1\] \('culprit'\).*{match}"):
             call()
     with pytest.raises(ValueError, match=match):
-        E.export_stl(shape, tmp_path / "x.stl")
+        export.export_stl(shape, tmp_path / "x.stl")
     assert files(tmp_path) == []
 
 
 def test_inside_out_solid_is_refused(tmp_path):
     inverted = bd.Solid(bd.Solid.make_sphere(5).wrapped.Reversed())
     with pytest.raises(ValueError, match="inside-out"):
-        E.export_step([("inv", inverted)], tmp_path / "x.stp")
+        export.export_step([("inv", inverted)], tmp_path / "x.stp")
     assert files(tmp_path) == []
 
 
 def test_good_bspline_face_exports(tmp_path):
     face = bspline_face()
-    report = E.export_step([("patch", face)], tmp_path / "p.stp", unit="inch")
+    report = export.export_step([("patch", face)], tmp_path / "p.stp", unit="inch")
     # area of z = 0.1 x y over [0,2]^2, by 2-D Gauss-Legendre here (independent of OCCT)
     g, w = np.polynomial.legendre.leggauss(40)
     x, y = np.meshgrid(g + 1, g + 1)
@@ -328,11 +330,11 @@ def test_good_bspline_face_exports(tmp_path):
 
 
 def test_text_scan_finds_non_finite_tokens_outside_strings():
-    E._scan_non_finite(b"#1 = PRODUCT('infinite NaN part','x','',(#2));", "t")  # names may say so
+    step.scan_non_finite(b"#1 = PRODUCT('infinite NaN part','x','',(#2));", "t")  # names may say so
     for bad in (b"#1 = CARTESIAN_POINT('',(NAN,0.,0.));", b"#1 = CARTESIAN_POINT('',(0.,-inf,0.));",
                 b"#1 = CARTESIAN_POINT('',(1.#INF,0.,0.));", b"#1 = X(Infinity);"):
         with pytest.raises(CheckFailed, match="non-finite"):
-            E._scan_non_finite(bad, "t")
+            step.scan_non_finite(bad, "t")
 
 
 # --------------------------------------------------------------------------- atomicity
@@ -341,53 +343,53 @@ def test_verification_failure_leaves_no_file(tmp_path, cube, monkeypatch):
     def broken(tmp):
         assert Path(tmp).exists() and Path(tmp).parent == tmp_path  # the temporary is in the target folder
         raise CheckFailed("injected")
-    monkeypatch.setattr(E, "_reread_step", broken)
+    monkeypatch.setattr(step, "_reread_step", broken)
     with pytest.raises(CheckFailed, match="injected"):
-        E.export_step(cube, tmp_path / "c.stp")
+        export.export_step(cube, tmp_path / "c.stp")
     assert files(tmp_path) == []
 
 
 def test_reimport_mismatch_is_check_failed(tmp_path, cube, monkeypatch):
-    real = E._reread_step
+    real = step._reread_step
 
     def shrunk(tmp):  # the file "comes back" 1 % smaller in volume
         back = real(tmp)
         p = back[0].props
         return [back[0].__class__(**{**back[0].__dict__, "props": p.__class__(p.volume * 0.99, p.area, p.centroid)})]
-    monkeypatch.setattr(E, "_reread_step", shrunk)
+    monkeypatch.setattr(step, "_reread_step", shrunk)
     with pytest.raises(CheckFailed, match="re-imported volume differs"):
-        E.export_step(cube, tmp_path / "c.stp")
+        export.export_step(cube, tmp_path / "c.stp")
     assert files(tmp_path) == []
 
 
 def test_existing_target_survives_a_failure(tmp_path, cube, monkeypatch):
     target = tmp_path / "c.stp"
     target.write_bytes(b"previous contents")
-    monkeypatch.setattr(E, "_reread_step", lambda tmp: (_ for _ in ()).throw(CheckFailed("injected")))
+    monkeypatch.setattr(step, "_reread_step", lambda tmp: (_ for _ in ()).throw(CheckFailed("injected")))
     with pytest.raises(CheckFailed):
-        E.export_step(cube, target)
+        export.export_step(cube, target)
     assert target.read_bytes() == b"previous contents"
     assert files(tmp_path) == ["c.stp"]
     monkeypatch.undo()
-    E.export_step(cube, target)  # and a good export replaces it whole
+    export.export_step(cube, target)  # and a good export replaces it whole
     assert target.read_text().startswith("ISO-10303-21;")
     assert files(tmp_path) == ["c.stp"]
 
 
 def test_non_finite_text_is_never_renamed(tmp_path, cube, monkeypatch):
-    real = E.K.step_bytes
-    monkeypatch.setattr(E.K, "step_bytes", lambda *a, **k: real(*a, **k).replace(b"(0.,0.,1.)", b"(0.,0.,NAN)", 1))
+    real = exchange.step_bytes
+    monkeypatch.setattr(exchange, "step_bytes", lambda *a, **k: real(*a, **k).replace(b"(0.,0.,1.)", b"(0.,0.,NAN)", 1))
     with pytest.raises(CheckFailed, match="non-finite"):
-        E.export_step(cube, tmp_path / "c.stp")
+        export.export_step(cube, tmp_path / "c.stp")
     assert files(tmp_path) == []
 
 
 def test_missing_folder_and_folder_that_is_a_file(tmp_path, cube):
     with pytest.raises(FileNotFoundError):
-        E.export_step(cube, tmp_path / "nowhere" / "c.stp")
+        export.export_step(cube, tmp_path / "nowhere" / "c.stp")
     (tmp_path / "plain").write_text("x")
     with pytest.raises(NotADirectoryError):
-        E.export_stl(cube, tmp_path / "plain" / "c.stl")
+        export.export_stl(cube, tmp_path / "plain" / "c.stl")
     assert files(tmp_path) == ["plain"]
 
 
@@ -396,10 +398,9 @@ def test_unwritable_folder_simulated(tmp_path, cube, monkeypatch):
     # is injected where the temporary file is created.
     def refuse(*a, **k):
         raise PermissionError(13, "Permission denied", str(tmp_path))
-    from parasurf.io import atomic as _atomic
-    monkeypatch.setattr(_atomic.tempfile, "mkstemp", refuse)
-    for call in (lambda: E.export_step(cube, tmp_path / "c.stp"), lambda: E.export_stl(cube, tmp_path / "c.stl"),
-                 lambda: E.export_gltf(cube, tmp_path / "c.glb")):
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", refuse)
+    for call in (lambda: export.export_step(cube, tmp_path / "c.stp"), lambda: export.export_stl(cube, tmp_path / "c.stl"),
+                 lambda: export.export_gltf(cube, tmp_path / "c.glb")):
         with pytest.raises(PermissionError):
             call()
     assert files(tmp_path) == []
@@ -412,7 +413,7 @@ def test_unwritable_folder_real(tmp_path, cube):
     ro.chmod(0o500)
     try:
         with pytest.raises(PermissionError):
-            E.export_step(cube, ro / "c.stp")
+            export.export_step(cube, ro / "c.stp")
         assert files(ro) == []
     finally:
         ro.chmod(0o700)
@@ -421,16 +422,16 @@ def test_unwritable_folder_real(tmp_path, cube):
 def test_mesh_write_failure_leaves_nothing(tmp_path, cube, monkeypatch):
     def half_written(meshed, tmp):
         Path(tmp).write_bytes(b"\0" * 80 + struct.pack("<I", 10))  # header promises 10 triangles, has none
-    monkeypatch.setattr(E.K, "write_stl", half_written)
+    monkeypatch.setattr(kernel_mesh, "write_stl", half_written)
     with pytest.raises(CheckFailed, match="STL"):
-        E.export_stl(cube, tmp_path / "c.stl")
+        export.export_stl(cube, tmp_path / "c.stl")
     assert files(tmp_path) == []
 
 
 def test_finished_file_permissions_follow_umask(tmp_path, cube):
     path = tmp_path / "c.stp"
-    E.export_step(cube, path)
-    assert path.stat().st_mode & 0o777 == 0o666 & ~E._UMASK
+    export.export_step(cube, path)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~atomic.UMASK
 
 
 # --------------------------------------------------------------------------- STL
@@ -444,7 +445,7 @@ def torus_residual(pts: np.ndarray, R: float, r: float) -> np.ndarray:
 def test_stl_torus_vertices_lie_on_the_torus(tmp_path):
     R, r, defl = 20.0, 3.0, 0.01
     path = tmp_path / "t.stl"
-    report = E.export_stl(bd.Solid.make_torus(R, r), path, tolerance=defl, angular_tolerance=0.1)
+    report = export.export_stl(bd.Solid.make_torus(R, r), path, tolerance=defl, angular_tolerance=0.1)
     data = path.read_bytes()
     (n,) = struct.unpack_from("<I", data, 80)
     assert len(data) == 84 + 50 * n and n == report.triangles > 0
@@ -462,21 +463,21 @@ def test_stl_torus_vertices_lie_on_the_torus(tmp_path):
 
 
 def test_stl_accepts_items_and_defaults(tmp_path, cube):
-    report = E.export_stl([("a", cube), bd.Pos(20, 0, 0) * bd.Solid.make_sphere(2)], tmp_path / "two.stl")
+    report = export.export_stl([("a", cube), bd.Pos(20, 0, 0) * bd.Solid.make_sphere(2)], tmp_path / "two.stl")
     assert report.deflection == pytest.approx(1e-3 * math.dist((-5, -5, -5), (5, 5, 5)), rel=1e-6)
     assert report.triangles >= 12
     with pytest.raises(ValueError, match="angular_tolerance"):
-        E.export_stl(cube, tmp_path / "x.stl", angular_tolerance=4.0)
+        export.export_stl(cube, tmp_path / "x.stl", angular_tolerance=4.0)
     with pytest.raises(ValueError, match="tolerance"):
-        E.export_stl(cube, tmp_path / "x.stl", tolerance=-1)
+        export.export_stl(cube, tmp_path / "x.stl", tolerance=-1)
     assert files(tmp_path) == ["two.stl"]
 
 
 def test_stl_reader_refuses_malformed():
     with pytest.raises(ValueError):
-        E.read_stl_binary(b"short")
+        export.read_stl_binary(b"short")
     with pytest.raises(ValueError):
-        E.read_stl_binary(b"\0" * 80 + struct.pack("<I", 1) + b"\0" * 10)
+        export.read_stl_binary(b"\0" * 80 + struct.pack("<I", 1) + b"\0" * 10)
 
 
 # --------------------------------------------------------------------------- glTF
@@ -492,7 +493,7 @@ def glb_json(data: bytes) -> dict:
 def test_gltf_is_metres_y_up_named_and_coloured(tmp_path):
     R, r, defl = 20.0, 3.0, 0.02
     path = tmp_path / "t.glb"
-    report = E.export_gltf([("ring", bd.Solid.make_torus(R, r), (0.5, 0.25, 1.0)),
+    report = export.export_gltf([("ring", bd.Solid.make_torus(R, r), (0.5, 0.25, 1.0)),
                             ("cube", bd.Pos(100, 0, 0) * bd.Box(10, 20, 30))], path, tolerance=defl)
     doc = glb_json(path.read_bytes())
     assert {n["name"] for n in doc["nodes"]} >= {"ring", "cube"}
@@ -500,7 +501,7 @@ def test_gltf_is_metres_y_up_named_and_coloured(tmp_path):
     lin = lambda c: c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4  # noqa: E731
     factors = [m["pbrMetallicRoughness"]["baseColorFactor"][:3] for m in doc["materials"]]
     assert any(np.allclose(f, [lin(0.5), lin(0.25), lin(1.0)], atol=1e-6) for f in factors)
-    got = E.read_glb(path.read_bytes())
+    got = export.read_glb(path.read_bytes())
     assert got["triangles"] == report.triangles > 0
     # cube 10 x 20 x 30 mm at x = 100 mm: (x, y, z) mm -> (x, z, -y) m
     pts = got["positions"]
@@ -515,49 +516,49 @@ def test_gltf_is_metres_y_up_named_and_coloured(tmp_path):
 
 def test_gltf_refuses_text_gltf_path(tmp_path, cube):
     with pytest.raises(ValueError, match="glb"):
-        E.export_gltf(cube, tmp_path / "c.gltf")
+        export.export_gltf(cube, tmp_path / "c.gltf")
     assert files(tmp_path) == []
 
 
 def test_gltf_check_failure_leaves_nothing(tmp_path, cube, monkeypatch):
-    real = E.K.write_glb
+    real = kernel_mesh.write_glb
 
     def truncated(entries, tmp):
         real(entries, tmp)
         data = Path(tmp).read_bytes()
         Path(tmp).write_bytes(data[:-8])
-    monkeypatch.setattr(E.K, "write_glb", truncated)
+    monkeypatch.setattr(kernel_mesh, "write_glb", truncated)
     with pytest.raises(CheckFailed, match="glTF"):
-        E.export_gltf(cube, tmp_path / "c.glb")
+        export.export_gltf(cube, tmp_path / "c.glb")
     assert files(tmp_path) == []
 
 
 def test_lazy_names_on_the_package():
-    assert parasurf.export_step is E.export_step
-    assert parasurf.export_stl is E.export_stl and parasurf.export_gltf is E.export_gltf
+    assert parasurf.export_step is export.export_step
+    assert parasurf.export_stl is export.export_stl and parasurf.export_gltf is export.export_gltf
 
 
 # --------------------------------------------------------------------------- closed faces
 
 def test_full_sphere_is_written_with_split_faces(tmp_path):
-    report = E.export_step(bd.Solid.make_sphere(5), tmp_path / "s.stp")
+    report = export.export_step(bd.Solid.make_sphere(5), tmp_path / "s.stp")
     assert report.split_closed and report.pcurves and report.items[0].n_faces == 2 and report.notes == ()
     assert "VERTEX_LOOP" not in (tmp_path / "s.stp").read_text()
     assert report.items[0].volume == pytest.approx(4 / 3 * PI * 125, rel=1e-9)
-    nothing_to_split = E.export_step(bd.Box(1, 2, 3), tmp_path / "b.stp")
+    nothing_to_split = export.export_step(bd.Box(1, 2, 3), tmp_path / "b.stp")
     assert not nothing_to_split.split_closed
 
 
 def test_first_way_of_writing_that_verifies_is_kept(tmp_path, monkeypatch):
-    real, calls = E._reread_step, []
+    real, calls = step._reread_step, []
 
     def first_fails(tmp):
         calls.append(tmp)
         if len(calls) == 1:
             raise CheckFailed("injected into the first attempt")
         return real(tmp)
-    monkeypatch.setattr(E, "_reread_step", first_fails)
-    report = E.export_step(bd.Solid.make_sphere(5), tmp_path / "s.stp")
+    monkeypatch.setattr(step, "_reread_step", first_fails)
+    report = export.export_step(bd.Solid.make_sphere(5), tmp_path / "s.stp")
     assert len(calls) == 2 and report.split_closed and not report.pcurves
     assert report.notes[0].startswith("split_closed=True, pcurves=True did not verify") and "injected" in report.notes[0]
     assert files(tmp_path) == ["s.stp"]
@@ -566,31 +567,31 @@ def test_first_way_of_writing_that_verifies_is_kept(tmp_path, monkeypatch):
 
 def test_every_way_failing_is_check_failed_naming_them(tmp_path, monkeypatch):
     calls = []
-    monkeypatch.setattr(E, "_reread_step", lambda tmp: calls.append(tmp) or (_ for _ in ()).throw(CheckFailed("no")))
+    monkeypatch.setattr(step, "_reread_step", lambda tmp: calls.append(tmp) or (_ for _ in ()).throw(CheckFailed("no")))
     with pytest.raises(CheckFailed, match="other ways of writing failed too.*split_closed=False, pcurves=True"):
-        E.export_step(bd.Solid.make_sphere(5), tmp_path / "s.stp")
+        export.export_step(bd.Solid.make_sphere(5), tmp_path / "s.stp")
     assert len(calls) == 4 and files(tmp_path) == []
     calls.clear()
     with pytest.raises(CheckFailed):
-        E.export_step(bd.Box(1, 1, 1), tmp_path / "b.stp", pcurves=False)  # nothing to split, one way
+        export.export_step(bd.Box(1, 1, 1), tmp_path / "b.stp", pcurves=False)  # nothing to split, one way
     assert len(calls) == 1 and files(tmp_path) == []
 
 
 def test_brep_sphere_round_trips(tmp_path):
     brep = pytest.importorskip("parasurf.brep")
     built = brep.build(parasurf.Sphere(5.0))
-    report = E.export_step([built], tmp_path / "s.stp", unit="inch")
+    report = export.export_step([built], tmp_path / "s.stp", unit="inch")
     assert report.split_closed and not report.pcurves and len(report.notes) == 1
     assert report.items[0].volume == pytest.approx(4 / 3 * PI * 125, rel=1e-9)
     assert report.items[0].reimport.volume <= 1e-9
     assert bd.import_step(tmp_path / "s.stp").volume == pytest.approx(4 / 3 * PI * 125, rel=1e-9)
     # With pcurves OCCT 7.9.3 reads the split faces back as two full spheres (twice the
     # volume); the verification catches that and the file is written unsplit instead.
-    with_pcurves = E.export_step([built], tmp_path / "p.stp", pcurves=True)
+    with_pcurves = export.export_step([built], tmp_path / "p.stp", pcurves=True)
     assert not with_pcurves.split_closed and with_pcurves.pcurves and "did not verify" in with_pcurves.notes[0]
     assert with_pcurves.items[0].reimport.volume <= 1e-9
     assert "PCURVE" not in (tmp_path / "s.stp").read_text()
-    E.export_step(bd.Box(1, 2, 3), tmp_path / "b.stp", pcurves=True)
+    export.export_step(bd.Box(1, 2, 3), tmp_path / "b.stp", pcurves=True)
     assert "PCURVE" in (tmp_path / "b.stp").read_text()
 
 
@@ -599,7 +600,7 @@ def test_brep_paraboloid_round_trips(tmp_path):
     # 1.7 % off; the default tries pcurves first and keeps the file that verifies.
     brep = pytest.importorskip("parasurf.brep")
     built = brep.build(parasurf.Paraboloid(0.5, 3.0), solid=False)
-    report = E.export_step([("paraboloid", built)], tmp_path / "p.stp", unit="m")
+    report = export.export_step([("paraboloid", built)], tmp_path / "p.stp", unit="m")
     assert report.pcurves and report.items[0].volume is None
     # the split edge is a B-spline fitted to 1e-5 by ShapeUpgrade, so the re-read face is
     # trimmed a little differently: centroid 1.4e-7 of the size, within the default 1e-6
@@ -607,9 +608,8 @@ def test_brep_paraboloid_round_trips(tmp_path):
     # The file holds the dish's exact rational B-spline form (arris refuses the revolved
     # parabola); build123d's own .area (OCCT's whole-face Gauss integration) misses such a
     # face by 7e-4, so the plain re-read is measured with _step.props (faces cut at knots).
-    from parasurf.io import step as _step
     back = bd.import_step(tmp_path / "p.stp")
-    assert _step.props(back.wrapped).area == pytest.approx(report.items[0].area, rel=1e-9)
+    assert props.props(back.wrapped).area == pytest.approx(report.items[0].area, rel=1e-9)
     R, h = 3.0, 4.5  # rim radius 2 a theta_max, depth a theta_max^2
     assert report.items[0].area == pytest.approx(PI * R / (6 * h * h) * ((R * R + 4 * h * h) ** 1.5 - R ** 3),
                                                  rel=1e-9)
@@ -660,7 +660,7 @@ def test_properties_are_accurate_on_many_span_revolutions(tmp_path):
     jac = (spans[1:, None] - spans[:-1, None]) / 2
     p, dp = spline(t), spline.derivative()(t)
     volume = PI * float(np.sum(w * jac * p[..., 0] ** 2 * dp[..., 1]))  # Pappus: pi * int r^2 dz
-    report = E.export_step([("vase", solid)], tmp_path / "vase.stp", unit="inch")
+    report = export.export_step([("vase", solid)], tmp_path / "vase.stp", unit="inch")
     assert report.items[0].volume == pytest.approx(volume, rel=1e-9)
     assert report.items[0].reimport.volume <= 1e-9
     # the validation property in the file is the accurate value too
@@ -674,11 +674,10 @@ def test_revolved_conics_are_written_as_exact_rational_bsplines(tmp_path):
     # re-import check holds it to the exact shape's properties, and the sampled distance
     # of the converted faces to the ellipse's surface of revolution is at rounding level.
     brep = pytest.importorskip("parasurf.brep")
-    from parasurf.io import step as _step
 
     a, b = 3.0, 1.5
     built = brep.build(parasurf.Ellipsoid(a, b), solid=True)
-    report = E.export_step([("ellipsoid", built)], tmp_path / "e.stp")
+    report = export.export_step([("ellipsoid", built)], tmp_path / "e.stp")
     text = (tmp_path / "e.stp").read_text()
     assert "SURFACE_OF_REVOLUTION" not in text and "ELLIPSE" not in text.split("ADVANCED_FACE")[1]
     (note,) = [n for n in report.notes if "exact rational B-spline" in n]
@@ -687,8 +686,8 @@ def test_revolved_conics_are_written_as_exact_rational_bsplines(tmp_path):
     assert report.items[0].volume == pytest.approx(4 / 3 * PI * a * b * b, rel=1e-9)
     assert report.items[0].reimport.volume <= 1e-9 and report.items[0].reimport.area <= 1e-9
     box = bd.Box(1, 2, 3).wrapped
-    same, notes = _step.exact_nurbs_conics(box, 1e-9)
+    same, notes = prepare.exact_nurbs_conics(box, 1e-9)
     assert same is box and notes == []
     # the check can fail: nothing is within a negative distance
     with pytest.raises(KernelError, match="deviates"):
-        _step.exact_nurbs_conics(built.shape.wrapped, -1.0)
+        prepare.exact_nurbs_conics(built.shape.wrapped, -1.0)

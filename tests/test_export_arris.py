@@ -23,7 +23,7 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
 from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
 from OCP.gp import gp_Vec
 
-from parasurf.io import export as E
+from parasurf.io import export
 
 arris = pytest.importorskip("arris")
 
@@ -62,7 +62,7 @@ def read(path: Path):
 def test_arris_volume_matches(tmp_path, case, unit, schema):
     make, volume, area = CASES[case]
     path = tmp_path / f"{case}.stp"
-    report = E.export_step([(case, make(), (0.2, 0.4, 0.6))], path, unit=unit, schema=schema)
+    report = export.export_step([(case, make(), (0.2, 0.4, 0.6))], path, unit=unit, schema=schema)
     model, result = read(path)
     assert len(result.solids) == 1
     (solid,) = result.solids
@@ -79,7 +79,7 @@ def test_arris_reads_names_colours_and_placements(tmp_path):
     items = [("bracket", bd.Box(10, 10, 10), (0.1, 0.5, 0.9)),
              ("ball", bd.Pos(40, 0, 0) * bd.Solid.make_sphere(5), (1.0, 0.0, 0.25)),
              ("ring", bd.Pos(0, 80, 0) * bd.Solid.make_torus(20, 3), (0.3, 0.3, 0.3))]
-    E.export_step(items, path, unit="inch", schema="AP242")
+    export.export_step(items, path, unit="inch", schema="AP242")
     model, result = read(path)
     assert [p.name for p in result.products] == ["bracket", "ball", "ring"]
     for product, (_, _, rgb) in zip(result.products, items):
@@ -93,7 +93,7 @@ def test_arris_reads_names_colours_and_placements(tmp_path):
 def test_arris_volume_of_a_compound_item(tmp_path):
     two = bd.Compound([bd.Box(10, 10, 10), bd.Pos(20, 0, 0) * bd.Solid.make_sphere(2)])
     path = tmp_path / "two.stp"
-    E.export_step([("two", two)], path, unit="m")
+    export.export_step([("two", two)], path, unit="m")
     model, result = read(path)
     vols = sorted(model.mass_properties(s.body).volume for s in result.solids)
     assert vols == pytest.approx(sorted([1000.0, 4 / 3 * PI * 8]), rel=1e-6)
@@ -104,7 +104,7 @@ def test_unsplit_sphere_is_refused_by_arris(tmp_path):
     # sphere with a VERTEX_LOOP bound, which arris refuses. If arris learns to read it this
     # test fails and split_closed may become optional.
     path = tmp_path / "raw.stp"
-    E.export_step(bd.Solid.make_sphere(5), path, split_closed=False)
+    export.export_step(bd.Solid.make_sphere(5), path, split_closed=False)
     assert "VERTEX_LOOP" in path.read_text()
     _, result = read(path)
     assert not result.solids[0].ok
@@ -117,7 +117,7 @@ def test_arris_reads_the_brep_layers_sphere(tmp_path):
     import parasurf
 
     path = tmp_path / "sphere.stp"
-    report = E.export_step([("sphere", brep.build(parasurf.Sphere(5.0)))], path, unit="inch", schema="AP242")
+    report = export.export_step([("sphere", brep.build(parasurf.Sphere(5.0)))], path, unit="inch", schema="AP242")
     assert report.split_closed
     model, result = read(path)
     (solid,) = result.solids
@@ -134,7 +134,7 @@ def test_arris_agrees_on_a_many_span_revolution(tmp_path):
 
     solid, _, _ = revolved_bspline(10)
     path = tmp_path / "vase.stp"
-    report = E.export_step([("vase", solid)], path, unit="inch")
+    report = export.export_step([("vase", solid)], path, unit="inch")
     model, result = read(path)
     (s,) = result.solids
     assert s.ok, s.refusal
@@ -164,7 +164,7 @@ def test_arris_reads_the_brep_ellipsoid_of_revolution(tmp_path):
 
     a, b = 3.0, 1.5
     path = tmp_path / "ellipsoid.stp"
-    report = E.export_step([("ellipsoid", brep.build(parasurf.Ellipsoid(a, b), solid=True))], path)
+    report = export.export_step([("ellipsoid", brep.build(parasurf.Ellipsoid(a, b), solid=True))], path)
     text = path.read_text()
     assert "SURFACE_OF_REVOLUTION" not in text and "RATIONAL_B_SPLINE_SURFACE" in text
     assert any("ellipse" in n and "exact rational B-spline" in n for n in report.notes)
@@ -186,7 +186,7 @@ def test_arris_reads_the_brep_paraboloid_dish(tmp_path):
 
     R, h = 3.0, 4.5
     path = tmp_path / "dish.stp"
-    report = E.export_step([("dish", brep.build(parasurf.Paraboloid(0.5, 3.0), solid=False))], path, unit="inch")
+    report = export.export_step([("dish", brep.build(parasurf.Paraboloid(0.5, 3.0), solid=False))], path, unit="inch")
     assert "SURFACE_OF_REVOLUTION" not in path.read_text()
     assert any("parabola" in n for n in report.notes)
     model, result = read(path)
@@ -204,7 +204,7 @@ def test_arris_reads_the_brep_hyperboloid_sheet(tmp_path):
     import parasurf
 
     path = tmp_path / "hyperboloid.stp"
-    E.export_step([("sheet", brep.build(parasurf.Hyperboloid(1.0, 1.0, 1.1), solid=False))], path)
+    export.export_step([("sheet", brep.build(parasurf.Hyperboloid(1.0, 1.0, 1.1), solid=False))], path)
     assert "SURFACE_OF_REVOLUTION" not in path.read_text()
     model, result = read(path)
     (sheet,) = result.solids
@@ -226,7 +226,7 @@ def test_arris_reads_a_thickened_spline_patch(tmp_path):
     patch = parasurf.BSplineSurface(net, degree_u=2, degree_v=1, weights=np.array([[1, 1], [w, w], [1, 1]]))
     built = brep.build(patch, thickness=t)
     path = tmp_path / "shell.stp"
-    report = E.export_step([("shell", built)], path)
+    report = export.export_step([("shell", built)], path)
     assert "OFFSET_SURFACE" not in path.read_text()
     model, result = read(path)
     (solid,) = result.solids

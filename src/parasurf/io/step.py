@@ -1,619 +1,403 @@
-"""OpenCascade side of :mod:`parasurf.export`: every OCP call of the export layer lives here.
+"""STEP for CAM: the format logic of :func:`parasurf.io.export.export_step`, in stages.
 
-Nothing in this module touches the target path of an export: it measures shapes,
-builds XCAF documents, renders STEP text into memory, writes meshes into a
-temporary path it is given, and reads files back. Atomicity, validation policy
-and reports belong to :mod:`parasurf.export`.
-
-OCCT keeps its STEP writer settings (``write.step.unit``, ``write.step.schema``)
-and its message printers in process-wide state, and OCP 7.9.3 does not expose the
-``DESTEP_Parameters`` object that would avoid it; :func:`_occt_settings` sets them
-under a lock for one write and restores the previous values afterwards, so no
-setting leaks out of a call.
+checked items (:mod:`.items`) -> revolved conics converted (:func:`converted`) -> the ways of
+writing to try (:func:`writings`) -> XCAF document and STEP text (:func:`render`) -> re-read
+and verified (:func:`verified`) -> atomic write of the first way that verifies
+(:func:`write`). The OpenCascade calls are in :mod:`parasurf.kernel.exchange` and
+:mod:`parasurf.kernel.prepare`; this module imports no OCP.
 """
 from __future__ import annotations
 
-import contextlib
-import io
-import threading
-from dataclasses import dataclass
+import json
+import math
+import re
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from OCP.Bnd import Bnd_Box
-from OCP.BRep import BRep_Builder, BRep_Tool
-from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
-from OCP.BRepBndLib import BRepBndLib
-from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy, BRepBuilderAPI_NurbsConvert, BRepBuilderAPI_Transform
-from OCP.BRepTools import BRepTools
-from OCP.Geom import Geom_Ellipse, Geom_Hyperbola, Geom_Parabola, Geom_SurfaceOfRevolution, Geom_TrimmedCurve
-from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
-from OCP.BRepMesh import BRepMesh_IncrementalMesh
-from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
-from OCP.gp import gp_Pnt
-from OCP.IFSelect import IFSelect_ReturnStatus
-from OCP.Interface import Interface_Static
-from OCP.Message import Message, Message_Gravity, Message_ProgressRange
-from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
-from OCP.RWGltf import RWGltf_CafWriter
-from OCP.RWMesh import RWMesh_CoordinateSystem
-from OCP.StlAPI import StlAPI_Writer
-from OCP.ShapeUpgrade import ShapeUpgrade_ShapeDivideClosed
-from OCP.STEPCAFControl import STEPCAFControl_Controller, STEPCAFControl_Reader, STEPCAFControl_Writer
-from OCP.STEPControl import STEPControl_StepModelType
-from OCP.TCollection import TCollection_AsciiString, TCollection_ExtendedString
-from OCP.TColStd import TColStd_IndexedDataMapOfStringString
-from OCP.TDataStd import TDataStd_Name
-from OCP.TDF import TDF_LabelSequence
-from OCP.TDocStd import TDocStd_Document
-from OCP.TopAbs import TopAbs_COMPOUND, TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX
-from OCP.TopExp import TopExp_Explorer
-from OCP.TopLoc import TopLoc_Location
-from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Shape
-from OCP.XCAFApp import XCAFApp_Application
-from OCP.XCAFDoc import (XCAFDoc_Area, XCAFDoc_Centroid, XCAFDoc_ColorTool, XCAFDoc_ColorType,
-                         XCAFDoc_DocumentTool, XCAFDoc_Volume)
+from ..analytic import _validate as validate
+from ..errors import CheckFailed, KernelError
+from ..kernel import exchange, prepare, topo
 
-from ..errors import KernelError
+# The OCP side of this module moved to the kernel; the old names stay importable here.
+# isort: off
+from ..kernel.exchange import DocEntry, ReadEntry, build_doc, read_step, step_bytes  # noqa: F401  # moved to kernel/exchange.py
+from ..kernel.mesh import meshed_copy, triangle_count, write_glb, write_stl  # noqa: F401  # moved to kernel/mesh.py
+from ..kernel.prepare import baked, exact_nurbs_conics, non_finite, prepared  # noqa: F401  # moved to kernel/prepare.py
 from ..kernel.props import AREA_PIECES, PROPS_EPS, Props, _pieces, _spans, props, solid_props  # noqa: F401  # moved to kernel/props.py
+from ..kernel.topo import bbox, compound, count  # noqa: F401  # moved to kernel/topo.py
+# isort: on
+from . import atomic
+from .items import Item
 
-__all__: list[str] = []
-
-_LOCK = threading.RLock()
-
-
-# --------------------------------------------------------------------------- shapes
-
-def topods(obj) -> TopoDS_Shape | None:
-    """The ``TopoDS_Shape`` behind a build123d Shape (``.wrapped``) or a raw one; None otherwise."""
-    if isinstance(obj, TopoDS_Shape):
-        return obj
-    wrapped = getattr(obj, "wrapped", None)
-    if isinstance(wrapped, TopoDS_Shape):
-        return wrapped
-    return None
+__all__ = ["UNITS", "SCHEMAS", "COLOR_TOLERANCE", "EXACT_CONVERSION", "SolidProps", "Reimport", "StepItem",
+           "StepReport", "StepOptions", "Writing", "scan_non_finite", "converted", "writings", "render",
+           "verified", "write"]
 
 
-def _sub(shape: TopoDS_Shape, kind) -> list:
-    out = []
-    exp = TopExp_Explorer(shape, kind)
-    while exp.More():
-        out.append(exp.Current())
-        exp.Next()
-    return out
+def topods(obj):  # moved to kernel/topo.py (to_topods)
+    """The ``TopoDS_Shape`` behind ``obj``, or None (:func:`parasurf.kernel.topo.to_topods`)."""
+    return topo.to_topods(obj, strict=False)
 
 
-def count(shape: TopoDS_Shape, what: str) -> int:
-    """Number of sub-shapes of a kind ("face", "solid"), shared ones counted once per use."""
-    return len(_sub(shape, {"face": TopAbs_FACE, "solid": TopAbs_SOLID}[what]))
+#: file length unit -> (OCCT ``write.step.unit`` value, millimetres per unit)
+UNITS: dict[str, tuple[str, float]] = {"mm": ("MM", 1.0), "inch": ("INCH", 25.4), "m": ("M", 1000.0)}
+
+#: schema -> (OCCT ``write.step.schema`` value, the FILE_SCHEMA name the file must declare)
+SCHEMAS: dict[str, tuple[str, str]] = {
+    "AP214": ("AP214IS", "AUTOMOTIVE_DESIGN"),
+    "AP242": ("AP242DIS", "AP242_MANAGED_MODEL_BASED_3D_ENGINEERING"),
+}
+
+#: largest difference allowed between a colour written and the one read back; STEP holds
+#: 12 significant digits and OCCT passes colours through linear RGB, which costs ~1e-10.
+COLOR_TOLERANCE = 1e-6
+
+#: largest distance, relative to the item's bounding-box diagonal, allowed between a surface
+#: of revolution of a conic and the rational B-spline form it is written as (that form is
+#: exact: 1e-15 is measured; the margin covers the projection used to measure it)
+EXACT_CONVERSION = 1e-10
+
+# A NaN or infinity as the C library or OCCT would print it, outside quoted strings.
+_NONFINITE = re.compile(rb"(?i)(?<![A-Z0-9_])[-+]?(nan|inf|infinity)(?![A-Z0-9_])|#(inf|ind|qnan|snan)")
+_STRING = re.compile(rb"'(?:[^']|'')*'")
 
 
-def bbox(shape: TopoDS_Shape, *, optimal: bool = True) -> np.ndarray | None:
-    """Axis-aligned bounding box ``(2, 3)`` [[xmin, ymin, zmin], [xmax, ymax, zmax]] of the exact
-    geometry (not of a triangulation; OCCT still widens it by ~1e-7); None when void or open."""
-    box = Bnd_Box()
-    try:
-        if optimal:
-            BRepBndLib.AddOptimal_s(shape, box, False, False)
-        else:
-            BRepBndLib.Add_s(shape, box, False)
-    except Exception as exc:  # noqa: BLE001 - OCCT raises Standard_Failure subclasses
-        raise KernelError("bounding box", str(exc)) from None
-    if box.IsVoid() or box.IsOpen():
-        return None
-    return np.array(box.Get(), dtype=np.float64).reshape(2, 3)
+# --------------------------------------------------------------------------- reports
 
+@dataclass(frozen=True)
+class SolidProps:
+    """Volume (mm^3), area (mm^2) and centroid (mm) of one solid."""
 
-def _spline_curve_numbers(ad) -> list[float]:
-    """Poles, weights and knots of an adaptor's curve when it is a spline or Bezier, else []."""
-    kind = ad.GetType()
-    if kind == GeomAbs_CurveType.GeomAbs_BSplineCurve:
-        c = ad.BSpline()
-        nums = [c.Knot(i) for i in range(1, c.NbKnots() + 1)]
-    elif kind == GeomAbs_CurveType.GeomAbs_BezierCurve:
-        c = ad.Bezier()
-        nums = []
-    else:
-        return []  # elementary curves: a bad number shows in the vertices or the box
-    for i in range(1, c.NbPoles() + 1):
-        p = c.Pole(i)
-        nums += [p.X(), p.Y(), p.Z()]
-        if c.IsRational():
-            nums.append(c.Weight(i))
-    return nums
-
-
-def _curve_numbers(edge) -> list[float]:
-    """Poles (and weights, knots) of the edge's 3-D curve when it is a spline or Bezier."""
-    if not BRep_Tool.IsGeometric_s(TopoDS.Edge_s(edge)):
-        return []
-    try:
-        return _spline_curve_numbers(BRepAdaptor_Curve(TopoDS.Edge_s(edge)))
-    except Exception as exc:  # noqa: BLE001
-        raise KernelError("BRepAdaptor_Curve", str(exc)) from None
-
-
-def _surface_numbers(face) -> list[float]:
-    """Poles, weights and knots of the face's surface when it is a spline or Bezier, of the
-    curve it sweeps when it is a revolution or extrusion, and an offset surface's distance."""
-    ad = BRepAdaptor_Surface(TopoDS.Face_s(face), False)
-    kind = ad.GetType()
-    T = GeomAbs_SurfaceType
-    if kind in (T.GeomAbs_SurfaceOfRevolution, T.GeomAbs_SurfaceOfExtrusion):
-        return _spline_curve_numbers(ad.BasisCurve())
-    if kind == T.GeomAbs_OffsetSurface:
-        return [ad.OffsetValue()]
-    if kind == T.GeomAbs_BSplineSurface:
-        s = ad.BSpline()
-        nums = [s.UKnot(i) for i in range(1, s.NbUKnots() + 1)]
-        nums += [s.VKnot(i) for i in range(1, s.NbVKnots() + 1)]
-    elif kind == T.GeomAbs_BezierSurface:
-        s = ad.Bezier()
-        nums = []
-    else:
-        return []  # elementary surfaces: a bad number shows in the vertices or the box
-    for i in range(1, s.NbUPoles() + 1):
-        for j in range(1, s.NbVPoles() + 1):
-            p = s.Pole(i, j)
-            nums += [p.X(), p.Y(), p.Z()]
-            if s.IsURational() or s.IsVRational():
-                nums.append(s.Weight(i, j))
-    return nums
-
-
-def non_finite(shape: TopoDS_Shape) -> str | None:
-    """Describe the first non-finite number of ``shape`` (vertex, pole, weight, knot, location,
-    bounding box), or None when every one is finite."""
-    loc = shape.Location().Transformation()
-    trsf = [loc.Value(r, c) for r in (1, 2, 3) for c in (1, 2, 3, 4)]
-    if not np.all(np.isfinite(trsf)):
-        return "its placement (location) is not finite"
-    for k, face in enumerate(_sub(shape, TopAbs_FACE)):
-        nums = np.array(_surface_numbers(face), dtype=np.float64)
-        if nums.size and not np.all(np.isfinite(nums)):
-            return f"face {k} has a surface with non-finite poles, weights or knots"
-    for k, edge in enumerate(_sub(shape, TopAbs_EDGE)):
-        nums = np.array(_curve_numbers(edge), dtype=np.float64)
-        if nums.size and not np.all(np.isfinite(nums)):
-            return f"edge {k} has a curve with non-finite poles, weights, knots or range"
-    verts = _sub(shape, TopAbs_VERTEX)
-    if verts:
-        xyz = np.array([BRep_Tool.Pnt_s(TopoDS.Vertex_s(v)).Coord() for v in verts], dtype=np.float64)
-        bad = ~np.isfinite(xyz)
-        if bad.any():
-            i = int(np.argwhere(bad)[0][0])
-            return f"vertex {i} has coordinates {tuple(float(x) for x in xyz[i])}"
-    if count(shape, "face"):
-        try:
-            box = bbox(shape, optimal=False)
-        except KernelError as exc:
-            return f"its bounding box cannot be computed ({exc.kernel_message})"
-        if box is None:
-            return "its bounding box is void or unbounded"
-        if not np.all(np.isfinite(box)):
-            return f"its bounding box is not finite ({box.tolist()})"
-    return None
-
-
-def baked(shape: TopoDS_Shape) -> TopoDS_Shape:
-    """``shape`` with its top-level placement moved into the geometry.
-
-    XCAF turns a located top-level shape into an assembly with one component, which
-    would put the name and validation properties on a different STEP product than the
-    geometry; a copy with the identity location avoids that. The input is not touched.
-    """
-    loc = shape.Location()
-    if loc.IsIdentity():
-        return shape
-    try:
-        return BRepBuilderAPI_Transform(shape.Located(TopLoc_Location()), loc.Transformation(), True).Shape()
-    except Exception as exc:  # noqa: BLE001
-        raise KernelError("BRepBuilderAPI_Transform", str(exc)) from None
-
-
-def prepared(shape: TopoDS_Shape, *, split_closed: bool) -> TopoDS_Shape:
-    """The shape as it is written to STEP: closed faces split, wrapped in a compound.
-
-    A face closed in a periodic direction and bounded only by its seam and poles (the one
-    face of a full sphere) is written by OCCT with a VERTEX_LOOP bound, which readers
-    outside OpenCascade may refuse (arris 0.9.1 does); ``split_closed`` divides every such
-    face in two along its periodic directions (ShapeUpgrade_ShapeDivideClosed), which
-    changes the topology but not the geometry. The compound makes XCAF put the names and
-    validation properties on the product itself rather than on a shape aspect of it.
-    The input is not touched.
-    """
-    out = shape
-    if split_closed:
-        try:
-            div = ShapeUpgrade_ShapeDivideClosed(shape)
-            div.SetNbSplitPoints(1)
-            div.Perform()
-            out = div.Result()
-        except Exception as exc:  # noqa: BLE001
-            raise KernelError("ShapeUpgrade_ShapeDivideClosed", str(exc)) from None
-        if out.IsNull():
-            raise KernelError("ShapeUpgrade_ShapeDivideClosed", "returned a null shape")
-        out = _segmented_closed_curves(out)
-    return out if out.ShapeType() == TopAbs_COMPOUND else compound([out])
-
-
-def _segmented_closed_curves(shape: TopoDS_Shape) -> TopoDS_Shape:
-    """A copy of ``shape`` in which every edge lying on part of a closed B-spline curve has the
-    segment of that curve over its own range as its 3-D curve.
-
-    Splitting a closed face in two halves its boundary edges but keeps each half on the
-    whole closed curve (an offset rim, approximated by OCCT as a closed B-spline); a reader
-    locating the vertices on a closed curve may put the end of a half at the curve's start
-    (arris 0.9.1 refuses such an edge: "the edge's end is at 0 on its curve, not past its
-    start"). ``Geom_BSplineCurve.Segment`` keeps the parametrisation, so the pcurves and the
-    edge's range stay valid and the geometry is unchanged.
-    """
-    from OCP.Geom import Geom_BSplineCurve
-    try:
-        copy = BRepBuilderAPI_Copy(shape, True, False).Shape()
-        builder = BRep_Builder()
-        for edge in _sub(copy, TopAbs_EDGE):
-            e = TopoDS.Edge_s(edge)
-            if BRep_Tool.Degenerated_s(e) or not BRep_Tool.IsGeometric_s(e):
-                continue
-            loc = TopLoc_Location()
-            curve = BRep_Tool.Curve_s(e, loc, 0.0, 0.0)
-            first, last = BRep_Tool.Range_s(e)
-            if not isinstance(curve, Geom_BSplineCurve) or not curve.IsClosed():
-                continue
-            c0, c1 = curve.FirstParameter(), curve.LastParameter()
-            eps = 1e-12 * (c1 - c0)
-            if first <= c0 + eps and last >= c1 - eps:
-                continue
-            seg = curve.Copy()
-            seg.Segment(first, last)
-            builder.UpdateEdge(e, seg, loc, BRep_Tool.Tolerance_s(e))
-    except Exception as exc:  # noqa: BLE001
-        raise KernelError("segment closed edge curves", str(exc)) from None
-    return copy
-
-
-#: conics whose surfaces of revolution are written as their exact rational B-spline form
-_CONICS = (Geom_Ellipse, Geom_Parabola, Geom_Hyperbola)
-
-
-def _conic_revolution(face) -> str | None:
-    """The conic's name when ``face`` lies on a Geom_SurfaceOfRevolution of an ellipse,
-    parabola or hyperbola (possibly trimmed), else None."""
-    surf = BRep_Tool.Surface_s(TopoDS.Face_s(face))
-    if not isinstance(surf, Geom_SurfaceOfRevolution):
-        return None
-    curve = surf.BasisCurve()
-    while isinstance(curve, Geom_TrimmedCurve):
-        curve = curve.BasisCurve()
-    return type(curve).__name__[5:].lower() if isinstance(curve, _CONICS) else None
-
-
-def _surface_deviation(converted, original, n: int = 9) -> float:
-    """Largest distance (mm) from an ``n x n`` grid of points of the face ``converted`` (cell
-    centres of its UV bounds, so none sits on a pole, where the projection is undefined) to
-    the surface of the face ``original``, by orthogonal projection; inf when a projection fails."""
-    target = BRep_Tool.Surface_s(TopoDS.Face_s(original))
-    conv = BRep_Tool.Surface_s(TopoDS.Face_s(converted))
-    u0, u1, v0, v1 = BRepTools.UVBounds_s(TopoDS.Face_s(converted))
-    f = (np.arange(n) + 0.5) / n
-    worst = 0.0
-    for u in u0 + f * (u1 - u0):
-        for v in v0 + f * (v1 - v0):
-            p = conv.Value(float(u), float(v))
-            proj = GeomAPI_ProjectPointOnSurf(p, target)
-            if proj.NbPoints() == 0:
-                return float("inf")
-            worst = max(worst, proj.LowerDistance())
-    return worst
-
-
-def exact_nurbs_conics(shape: TopoDS_Shape, max_deviation: float) -> tuple[TopoDS_Shape, list[str]]:
-    """``shape`` with its surfaces of revolution of conics as exact rational B-splines, and notes.
-
-    OCCT writes a revolved ellipse, parabola or hyperbola as SURFACE_OF_REVOLUTION of the
-    conic with no edge at the pole (STEP has no degenerate edges); arris 0.9.1 refuses
-    such faces ("pcurves jump" on a split ellipsoid, "degenerate circle ... winds 0.5 of a
-    turn" on a paraboloid dish) while it reads the rational B-spline form of the same
-    surface, whose pole is a row of coincident poles. ``BRepBuilderAPI_NurbsConvert``
-    builds that form exactly: the conic as a rational quadratic B-spline times the
-    rational quadratic circle (GeomConvert), weights and all. The exactness is verified
-    here, not assumed: every converted face is sampled at the 9 x 9 cell centres of its parameter range
-    and each point projected onto the original surface; a distance above
-    ``max_deviation`` (mm) is a KernelError. Shapes without such faces are returned as
-    they are (the same object) with no notes. The input is not touched.
-    """
-    faces = _sub(shape, TopAbs_FACE)
-    kinds = sorted({k for k in (_conic_revolution(f) for f in faces) if k is not None})
-    if not kinds:
-        return shape, []
-    try:
-        conv = BRepBuilderAPI_NurbsConvert(shape, True)
-        out = conv.Shape()
-        worst = 0.0
-        for f in faces:
-            if _conic_revolution(f) is None:
-                continue
-            # ModifiedShape maps the face to its converted copy (the conversion keeps topology)
-            worst = max(worst, _surface_deviation(conv.ModifiedShape(f), f))
-    except Exception as exc:  # noqa: BLE001
-        raise KernelError("BRepBuilderAPI_NurbsConvert", str(exc)) from None
-    if not worst <= max_deviation:
-        raise KernelError("BRepBuilderAPI_NurbsConvert",
-                          f"the rational B-spline form of a revolved {'/'.join(kinds)} deviates by {worst:.3g} mm "
-                          f"from the surface (allowed {max_deviation:.3g} mm)")
-    note = (f"surface(s) of revolution of {', '.join(kinds)} written as their exact rational B-spline form "
-            f"(BRepBuilderAPI_NurbsConvert; largest distance to the original surface {worst:.2g} mm on "
-            f"9 x 9 cell centres per face), since arris 0.9.1 refuses SURFACE_OF_REVOLUTION faces of conics "
-            "that meet the axis; every face was converted (planes and other faces stay exact too)")
-    return out, [note]
-
-
-def compound(shapes: list[TopoDS_Shape]) -> TopoDS_Compound:
-    """A compound holding ``shapes`` (shared, not copied)."""
-    comp = TopoDS_Compound()
-    builder = BRep_Builder()
-    builder.MakeCompound(comp)
-    for s in shapes:
-        builder.Add(comp, s)
-    return comp
-
-
-# --------------------------------------------------------------------------- settings
-
-@contextlib.contextmanager
-def _occt_settings(cvals: dict[str, str], ivals: dict[str, int] | None = None):
-    """Set Interface_Static text and integer values and silence OCCT's printers, restoring all on exit."""
-    ivals = ivals or {}
-    with _LOCK:
-        STEPCAFControl_Controller.Init_s()
-        before = {k: Interface_Static.CVal_s(k) for k in cvals}
-        before_i = {k: Interface_Static.IVal_s(k) for k in ivals}
-        printers = list(Message.DefaultMessenger_s().Printers())
-        levels = [p.GetTraceLevel() for p in printers]
-        try:
-            for p in printers:
-                p.SetTraceLevel(Message_Gravity.Message_Fail)
-            for k, v in cvals.items():
-                if not Interface_Static.SetCVal_s(k, v):
-                    raise KernelError("Interface_Static", f"{k} = {v!r} was refused")
-            for k, v in ivals.items():
-                if not Interface_Static.SetIVal_s(k, int(v)):
-                    raise KernelError("Interface_Static", f"{k} = {v!r} was refused")
-            yield
-        finally:
-            for k, v in before.items():
-                if v:
-                    Interface_Static.SetCVal_s(k, v)
-            for k, v in before_i.items():
-                Interface_Static.SetIVal_s(k, v)
-            for p, lev in zip(printers, levels):
-                p.SetTraceLevel(lev)
-
-
-# --------------------------------------------------------------------------- XCAF documents
-
-def _new_doc() -> TDocStd_Document:
-    doc = TDocStd_Document(TCollection_ExtendedString("MDTV-XCAF"))
-    XCAFApp_Application.GetApplication_s().InitDocument(doc)
-    # parasurf's model unit is the millimetre: the document says so, the writer scales
-    # to the file unit from it and the reader scales back to it.
-    XCAFDoc_DocumentTool.SetLengthUnit_s(doc, 0.001)
-    return doc
+    volume: float
+    area: float
+    centroid: tuple[float, float, float]
 
 
 @dataclass(frozen=True)
-class DocEntry:
-    """One product of an XCAF document: name, sRGB colour, shape (identity location), properties."""
+class Reimport:
+    """How the re-read file compares with what was written (all relative, dimensionless).
+
+    Attributes
+    ----------
+    volume, area : float or None
+        Largest |read - written| / |written| over the item and each of its solids
+        (volume None for items without solids).
+    centroid : float
+        Largest centroid distance divided by the item's bounding-box diagonal.
+    file_volume, file_area, file_centroid : float or None
+        The same for the validation properties stored in the file (None where the
+        file carries none for the item).
+    color : float
+        Largest absolute difference of the sRGB components.
+    """
+
+    volume: float | None
+    area: float
+    centroid: float
+    file_volume: float | None
+    file_area: float | None
+    file_centroid: float | None
+    color: float
+
+
+@dataclass(frozen=True)
+class StepItem:
+    """One product of a STEP file as written, in millimetres.
+
+    ``volume`` is None for an item without solids (a face or shell); ``centroid`` is then
+    the area centroid. ``solids`` lists each solid's properties in file order. ``n_faces``
+    counts the faces as written (after ``split_closed``).
+    """
 
     name: str
     color: tuple[float, float, float]
-    shape: TopoDS_Shape
-    props: Props
-
-
-def _srgb(rgb) -> Quantity_Color:
-    return Quantity_Color(float(rgb[0]), float(rgb[1]), float(rgb[2]), Quantity_TypeOfColor.Quantity_TOC_sRGB)
-
-
-def build_doc(entries: list[DocEntry], *, centroid_scale: float = 1.0, with_props: bool = True) -> TDocStd_Document:
-    """An XCAF document with one free shape per entry, named, coloured and with validation props.
-
-    ``centroid_scale`` divides the centroid written as a validation property: OCCT 7.9
-    writes XCAFDoc_Centroid unscaled into the file's (possibly inch or metre) geometric
-    context while it scales the geometry, so the point must be given in file units
-    (volume and area are written with their own derived millimetre units and need nothing).
-    """
-    doc = _new_doc()
-    shape_tool = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
-    color_tool = XCAFDoc_DocumentTool.ColorTool_s(doc.Main())
-    shape_tool.SetAutoNaming_s(False)
-    for e in entries:
-        label = shape_tool.AddShape(e.shape, False, False)
-        TDataStd_Name.Set_s(label, TCollection_ExtendedString(e.name))
-        color_tool.SetColor(label, _srgb(e.color), XCAFDoc_ColorType.XCAFDoc_ColorGen)
-        color_tool.SetColor(label, _srgb(e.color), XCAFDoc_ColorType.XCAFDoc_ColorSurf)
-        if with_props:
-            if e.props.volume is not None:
-                XCAFDoc_Volume.Set_s(label, float(e.props.volume))
-            XCAFDoc_Area.Set_s(label, float(e.props.area))
-            cx, cy, cz = (float(c) / centroid_scale for c in e.props.centroid)
-            XCAFDoc_Centroid.Set_s(label, gp_Pnt(cx, cy, cz))
-    return doc
-
-
-def step_bytes(entries: list[DocEntry], *, unit_code: str, schema_code: str, centroid_scale: float,
-               pcurves: bool = False) -> bytes:
-    """The STEP Part 21 text of ``entries`` (names, colours, validation properties) as bytes.
-
-    Parameters
-    ----------
-    unit_code : str
-        OCCT ``write.step.unit`` value ("MM", "INCH", "M").
-    schema_code : str
-        OCCT ``write.step.schema`` value ("AP214IS", "AP242DIS").
-    centroid_scale : float
-        Millimetres per file unit (see :func:`build_doc`).
-    pcurves : bool
-        Write the edges' parametric curves on their faces (``write.surfacecurve.mode``).
-    """
-    doc = build_doc(entries, centroid_scale=centroid_scale)
-    with _occt_settings({"write.step.unit": unit_code, "write.step.schema": schema_code},
-                        {"write.surfacecurve.mode": int(pcurves)}):
-        writer = STEPCAFControl_Writer()
-        writer.SetColorMode(True)
-        writer.SetNameMode(True)
-        writer.SetPropsMode(True)
-        writer.SetLayerMode(False)
-        try:
-            ok = writer.Transfer(doc, STEPControl_StepModelType.STEPControl_AsIs)
-        except Exception as exc:  # noqa: BLE001
-            raise KernelError("STEPCAFControl_Writer.Transfer", str(exc)) from None
-        if not ok:
-            raise KernelError("STEPCAFControl_Writer.Transfer", "the document was not translated")
-        buf = io.BytesIO()
-        status = writer.WriteStream(buf)
-        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
-            raise KernelError("STEPCAFControl_Writer.WriteStream", f"status {status.name}")
-    return buf.getvalue()
+    n_solids: int
+    n_faces: int
+    volume: float | None
+    area: float
+    centroid: tuple[float, float, float]
+    solids: tuple[SolidProps, ...]
+    reimport: Reimport | None
 
 
 @dataclass(frozen=True)
-class ReadEntry:
-    """One free shape read back from a STEP file (model units, mm)."""
+class StepReport:
+    """What :func:`parasurf.io.export.export_step` wrote and how the re-read file compared.
 
-    name: str | None
-    color: tuple[float, float, float] | None
-    shape: TopoDS_Shape
-    props: Props
-    solids: list[Props]
-    file_volume: float | None
-    file_area: float | None
-    file_centroid: tuple[float, float, float] | None
+    Attributes
+    ----------
+    path : str
+        The file written.
+    unit, schema : str
+        As requested ("mm", "inch", "m"; "AP214", "AP242").
+    bytes : int
+        File size.
+    tolerance : float
+        Relative tolerance the re-import was held to.
+    verified : bool
+        Whether the file was re-read and checked (``verify=True``).
+    validation_properties : int
+        Number of geometric validation property definitions in the file.
+    items : tuple of StepItem
+    split_closed, pcurves : bool
+        How the file kept was written; ``split_closed`` is False when no face needed splitting.
+    notes : tuple of str
+        What was converted for the file and why (a surface of revolution of a conic is
+        written as its exact rational B-spline form, with the deviation measured), then
+        the ways of writing tried before the one kept that did not verify, and why.
+    """
+
+    path: str
+    unit: str
+    schema: str
+    bytes: int
+    tolerance: float
+    verified: bool
+    validation_properties: int
+    items: tuple[StepItem, ...]
+    split_closed: bool = False
+    pcurves: bool = False
+    notes: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (tuples become lists)."""
+        return json.loads(json.dumps(asdict(self)))
 
 
-def read_step(path: str) -> list[ReadEntry]:
-    """Read a STEP file with names, colours and validation properties, lengths in mm."""
-    with _occt_settings({}):
-        doc = _new_doc()
-        reader = STEPCAFControl_Reader()
-        reader.SetColorMode(True)
-        reader.SetNameMode(True)
-        reader.SetPropsMode(True)
-        status = reader.ReadFile(str(path))
-        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
-            raise KernelError("STEPCAFControl_Reader.ReadFile", f"status {status.name} for {path}")
-        try:
-            ok = reader.Transfer(doc)
-        except Exception as exc:  # noqa: BLE001
-            raise KernelError("STEPCAFControl_Reader.Transfer", str(exc)) from None
-        if not ok:
-            raise KernelError("STEPCAFControl_Reader.Transfer", f"nothing translated from {path}")
-    shape_tool = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
-    color_tool = XCAFDoc_DocumentTool.ColorTool_s(doc.Main())
-    labels = TDF_LabelSequence()
-    shape_tool.GetFreeShapes(labels)
+# --------------------------------------------------------------------------- options
+
+@dataclass(frozen=True)
+class StepOptions:
+    """The validated options of one STEP export (see ``export_step`` for their meaning).
+
+    ``pcurves`` None tries with, then without.
+    """
+
+    unit: str
+    schema: str
+    verify: bool
+    tolerance: float
+    split_closed: bool
+    pcurves: bool | None
+
+    @classmethod
+    def of(cls, unit, schema, *, verify, tolerance, split_closed, pcurves) -> StepOptions:
+        """Validate the arguments (ValueError naming the parameter)."""
+        if unit not in UNITS:
+            raise ValueError(f"unit: expected one of {sorted(UNITS)}, got {validate._describe(unit)}")
+        if schema not in SCHEMAS:
+            raise ValueError(f"schema: expected one of {sorted(SCHEMAS)}, got {validate._describe(schema)}")
+        for flag, value in (("verify", verify), ("split_closed", split_closed),
+                            ("pcurves", True if pcurves is None else pcurves)):
+            if not isinstance(value, bool):
+                raise ValueError(f"{flag}: expected True or False, got {validate._describe(value)}")
+        tol = validate.scalar("tolerance", tolerance, positive=True)
+        return cls(unit, schema, verify, tol, split_closed, pcurves)
+
+
+@dataclass(frozen=True)
+class Writing:
+    """One way of writing the items: closed faces split or not, pcurves or not, the shapes as written."""
+
+    split_closed: bool
+    pcurves: bool
+    shapes: tuple
+
+    def describe(self) -> str:
+        return f"split_closed={self.split_closed}, pcurves={self.pcurves}"
+
+
+@dataclass(frozen=True)
+class Verified:
+    """What the re-read file showed: one comparison per item (None unverified), property count."""
+
+    reimports: list
+    validation_properties: int
+
+
+# --------------------------------------------------------------------------- stages
+
+def scan_non_finite(data: bytes, what: str) -> None:
+    """CheckFailed when ``data`` holds a NaN or infinity token outside quoted strings."""
+    bare = _STRING.sub(b"''", data)
+    m = _NONFINITE.search(bare)
+    if m:
+        raise CheckFailed(f"{what}: the file text holds a non-finite number {m.group(0).decode(errors='replace')!r}")
+
+
+def converted(items: list[Item]) -> tuple[list[Item], list[str]]:
+    """Items with their revolved conics in the exact rational B-spline form, and notes.
+
+    The properties stay those of the shape as given, so the re-import check also holds the
+    converted file to them (see :func:`parasurf.kernel.prepare.exact_nurbs_conics`).
+    """
+    out, notes = [], []
+    for it in items:
+        shape, why = prepare.exact_nurbs_conics(it.shape, EXACT_CONVERSION * it.size)
+        out.append(replace(it, shape=shape) if why else it)
+        notes += [f"item {it.name!r}: {w}" for w in why]
+    return out, notes
+
+
+def writings(items: list[Item], options: StepOptions) -> list[Writing]:
+    """The ways of writing to try, in order of preference.
+
+    OCCT 7.9.3 does not read every way of writing a shape back as written (see the
+    split_closed and pcurves parameters of ``export_step``): (split, pcurves), (split, no
+    pcurves), (unsplit, pcurves), (unsplit, no pcurves), as the options allow; splitting
+    only when it changes a face; only the first when nothing is verified.
+    """
+    curves = (True, False) if options.pcurves is None else (options.pcurves,)
     out = []
-    for i in range(1, labels.Length() + 1):
-        label = labels.Value(i)
-        # IsAttribute first: OCP's FindAttribute crashes when the attribute is absent.
-        def found(attr, guid):
-            return label.IsAttribute(guid) and label.FindAttribute(guid, attr)
-
-        name_attr = TDataStd_Name()
-        name = name_attr.Get().ToExtString() if found(name_attr, TDataStd_Name.GetID_s()) else None
-        color = None
-        qc = Quantity_Color()
-        shape = shape_tool.GetShape_s(label)
-        gen, surf = XCAFDoc_ColorType.XCAFDoc_ColorGen, XCAFDoc_ColorType.XCAFDoc_ColorSurf
-        # The colour comes back on the label for a single solid, on the solids of a
-        # compound of several, on the shells of a surface model of several shells (the
-        # split pieces of a revolution about an axis its profile crosses) and on the faces
-        # of a shell-based surface model.
-        if (XCAFDoc_ColorTool.GetColor_s(label, gen, qc) or XCAFDoc_ColorTool.GetColor_s(label, surf, qc)
-                or any(color_tool.GetColor(f, surf, qc) or color_tool.GetColor(f, gen, qc)
-                       for f in [shape, *_sub(shape, TopAbs_SOLID), *_sub(shape, TopAbs_SHELL),
-                                 *_sub(shape, TopAbs_FACE)])):
-            color = tuple(float(c) for c in qc.Values(Quantity_TypeOfColor.Quantity_TOC_sRGB))
-        vol, area, cen = XCAFDoc_Volume(), XCAFDoc_Area(), XCAFDoc_Centroid()
-        file_volume = vol.Get() if found(vol, XCAFDoc_Volume.GetID_s()) else None
-        file_area = area.Get() if found(area, XCAFDoc_Area.GetID_s()) else None
-        file_centroid = None
-        if found(cen, XCAFDoc_Centroid.GetID_s()):
-            p = cen.Get()
-            file_centroid = (p.X(), p.Y(), p.Z())
-        whole = props(shape)
-        out.append(ReadEntry(name, color, shape, whole, solid_props(shape, whole),
-                             file_volume, file_area, file_centroid))
-    return out
+    if options.split_closed:
+        split = tuple(prepare.prepared(it.shape, split_closed=True) for it in items)
+        if any(topo.count(w, "face") != it.n_faces for w, it in zip(split, items)):
+            out += [Writing(True, c, split) for c in curves]
+    plain = tuple(prepare.prepared(it.shape, split_closed=False) for it in items)
+    out += [Writing(False, c, plain) for c in curves]
+    return out if options.verify else out[:1]
 
 
-# --------------------------------------------------------------------------- meshes
+def render(items: list[Item], writing: Writing, options: StepOptions) -> bytes:
+    """The STEP text of one way of writing (XCAF document -> bytes), scanned for non-finite numbers."""
+    unit_code, mm_per_unit = UNITS[options.unit]
+    schema_code, _ = SCHEMAS[options.schema]
+    entries = [exchange.DocEntry(it.name, it.color, w, it.props) for it, w in zip(items, writing.shapes)]
+    data = exchange.step_bytes(entries, unit_code=unit_code, schema_code=schema_code, centroid_scale=mm_per_unit,
+                               pcurves=writing.pcurves)
+    scan_non_finite(data, "STEP")
+    return data
 
-def meshed_copy(shape: TopoDS_Shape, deflection: float, angular: float) -> TopoDS_Shape:
-    """A geometry-sharing copy of ``shape`` carrying a fresh triangulation.
 
-    BRepMesh stores triangles on the shape's faces; meshing a copy keeps the caller's
-    shape (and any triangulation it already has) untouched.
-    """
+def _rel(a: float, b: float) -> float:
+    return abs(a - b) / max(abs(b), 1e-300)
+
+
+def _dist(a, b, size: float) -> float:
+    return float(np.linalg.norm(np.subtract(a, b))) / size
+
+
+def _compare(item: Item, back: exchange.ReadEntry) -> Reimport:
+    vols = ([_rel(back.props.volume, item.props.volume)]
+            if item.props.volume is not None and back.props.volume is not None else [])
+    areas = [_rel(back.props.area, item.props.area)]
+    cents = [_dist(back.props.centroid, item.props.centroid, item.size)]
+    for got, want in zip(back.solids, item.solids):
+        vols.append(_rel(got.volume, want.volume))
+        areas.append(_rel(got.area, want.area))
+        cents.append(_dist(got.centroid, want.centroid, item.size))
+    fv = (_rel(back.file_volume, item.props.volume)
+          if back.file_volume is not None and item.props.volume is not None else None)
+    fa = _rel(back.file_area, item.props.area) if back.file_area is not None else None
+    fc = _dist(back.file_centroid, item.props.centroid, item.size) if back.file_centroid is not None else None
+    col = float(np.max(np.abs(np.subtract(back.color, item.color)))) if back.color is not None else math.inf
+    return Reimport(max(vols) if vols else None, max(areas), max(cents), fv, fa, fc, col)
+
+
+def _problems(item: Item, back: exchange.ReadEntry, d: Reimport, tol: float) -> list[str]:
+    where = f"item {item.name!r}"
+    bad = []
+    if back.name != item.name:
+        bad.append(f"{where}: name read back as {back.name!r}")
+    if not d.color <= COLOR_TOLERANCE:
+        bad.append(f"{where}: colour read back as {back.color}, wrote {item.color}")
+    if len(back.solids) != len(item.solids):
+        bad.append(f"{where}: {len(back.solids)} solid(s) read back, wrote {len(item.solids)}")
+    if (back.props.volume is None) != (item.props.volume is None):
+        bad.append(f"{where}: volume read back as {back.props.volume}, wrote {item.props.volume}")
+    for field in ("volume", "area", "centroid"):
+        value = getattr(d, field)
+        if value is not None and not value <= tol:
+            bad.append(f"{where}: re-imported {field} differs by {value:.3g} (relative), tolerance {tol:g}")
+    for field, present in (("file_volume", item.props.volume is not None), ("file_area", True),
+                           ("file_centroid", True)):
+        value = getattr(d, field)
+        if value is None and present:
+            bad.append(f"{where}: the file's validation property {field[5:]} was not read back")
+        elif value is not None and not value <= tol:
+            bad.append(f"{where}: the file's validation property {field[5:]} differs by {value:.3g} (relative)")
+    return bad
+
+
+def _count_validation_props(text: bytes) -> dict[str, int]:
+    found = re.findall(rb"PROPERTY_DEFINITION\(\s*'geometric validation property'\s*,\s*'([^']*)'", text)
+    names = [f.decode().lower() for f in found]
+    return {k: names.count(k) for k in ("volume", "surface area", "centroid")}
+
+
+def _reread_step(tmp: str) -> list[exchange.ReadEntry]:
+    # A seam of its own so that tests can inject a verification failure.
+    return exchange.read_step(tmp)
+
+
+def _text_checks(tmp: str, data: bytes, items: list[Item], options: StepOptions) -> int:
+    """The file holds the bytes rendered, declares the schema and the validation properties; their count."""
+    text = Path(tmp).read_bytes()
+    if text != data:
+        raise CheckFailed(f"STEP: the temporary file {tmp} does not hold the bytes written")
+    scan_non_finite(text, "STEP")
+    schema_name = SCHEMAS[options.schema][1]
+    header = re.search(rb"FILE_SCHEMA\s*\(\s*\(\s*'([^']*)'", text)
+    if header is None or not header.group(1).upper().startswith(schema_name.encode()):
+        raise CheckFailed(f"STEP: FILE_SCHEMA is {header.group(1) if header else None!r}, expected {schema_name}")
+    counts = _count_validation_props(text)
+    wanted = {"volume": sum(it.props.volume is not None for it in items),
+              "surface area": len(items), "centroid": len(items)}
+    if any(counts[k] < v for k, v in wanted.items()):
+        raise CheckFailed(f"STEP: validation properties {counts} in the file, expected at least {wanted}")
+    return sum(counts.values())
+
+
+def verified(tmp: str, data: bytes, items: list[Item], options: StepOptions) -> Verified:
+    """Check the temporary file: its text, then (``verify``) names, colours and properties re-read."""
+    n_props = _text_checks(tmp, data, items, options)
+    if not options.verify:
+        return Verified([None] * len(items), n_props)
     try:
-        copy = BRepBuilderAPI_Copy(shape, False, False).Shape()
-        mesher = BRepMesh_IncrementalMesh(copy, deflection, False, angular, False)
-        mesher.Perform()
-    except Exception as exc:  # noqa: BLE001
-        raise KernelError("BRepMesh_IncrementalMesh", str(exc)) from None
-    if not mesher.IsDone():
-        raise KernelError("BRepMesh_IncrementalMesh", "meshing did not complete")
-    missing = 0
-    for face in _sub(copy, TopAbs_FACE):
-        if BRep_Tool.Triangulation_s(TopoDS.Face_s(face), TopLoc_Location()) is None:
-            missing += 1
-    if missing:
-        raise KernelError("BRepMesh_IncrementalMesh", f"{missing} face(s) got no triangulation")
-    return copy
+        back = _reread_step(tmp)
+    except KernelError as exc:
+        raise CheckFailed(f"STEP: the file does not read back ({exc})") from None
+    if len(back) != len(items):
+        raise CheckFailed(f"STEP: {len(back)} product(s) read back, wrote {len(items)}")
+    deltas, problems = [], []
+    for it, b in zip(items, back):
+        d = _compare(it, b)
+        deltas.append(d)
+        problems += _problems(it, b, d, options.tolerance)
+    if problems:
+        raise CheckFailed("STEP re-import failed: " + "; ".join(problems))
+    return Verified(deltas, n_props)
 
 
-def triangle_count(meshed: TopoDS_Shape) -> int:
-    """Triangles of a meshed shape, summed over its faces (as any exporter sees them)."""
-    n = 0
-    for face in _sub(meshed, TopAbs_FACE):
-        tri = BRep_Tool.Triangulation_s(TopoDS.Face_s(face), TopLoc_Location())
-        if tri is not None:
-            n += tri.NbTriangles()
-    return n
+def _report(target: Path, items: list[Item], writing: Writing, result: Verified, options: StepOptions,
+            notes: list[str]) -> StepReport:
+    out = tuple(StepItem(it.name, it.color, len(it.solids), topo.count(w, "face"), it.props.volume, it.props.area,
+                         it.props.centroid, tuple(SolidProps(s.volume, s.area, s.centroid) for s in it.solids), d)
+                for it, w, d in zip(items, writing.shapes, result.reimports))
+    return StepReport(str(target), options.unit, options.schema, target.stat().st_size, options.tolerance,
+                      options.verify, result.validation_properties, out, writing.split_closed, writing.pcurves,
+                      tuple(notes))
 
 
-def write_stl(meshed: TopoDS_Shape, path: str) -> None:
-    """Binary STL of an already meshed shape into ``path`` (the caller's temporary file)."""
-    with _occt_settings({}):
-        writer = StlAPI_Writer()
-        writer.ASCIIMode = False
+def write(items: list[Item], target: Path, options: StepOptions) -> StepReport:
+    """Write the first way of writing that verifies, atomically; CheckFailed naming them all when none does."""
+    items, notes = converted(items)
+    ways = writings(items, options)
+    rejected: list[str] = []
+    for k, writing in enumerate(ways):
+        data = render(items, writing, options)
         try:
-            ok = writer.Write(meshed, str(path))
-        except Exception as exc:  # noqa: BLE001
-            raise KernelError("StlAPI_Writer.Write", str(exc)) from None
-    if not ok:
-        raise KernelError("StlAPI_Writer.Write", f"writing {path} failed")
-
-
-def write_glb(entries: list[DocEntry], path: str) -> None:
-    """Binary glTF (.glb) of already meshed entries, named and coloured, in metres with +Y up.
-
-    The glTF convention (metres, +Y up) is applied by the writer's coordinate converter
-    from the document's millimetres and OCCT's +Z up: (x, y, z) mm -> (x, z, -y) / 1000 m.
-    """
-    doc = build_doc(entries, with_props=False)
-    with _occt_settings({}):
-        writer = RWGltf_CafWriter(TCollection_AsciiString(str(path)), True)
-        conv = writer.ChangeCoordinateSystemConverter()
-        conv.SetInputLengthUnit(0.001)
-        conv.SetInputCoordinateSystem(RWMesh_CoordinateSystem.RWMesh_CoordinateSystem_Zup)
-        conv.SetOutputLengthUnit(1.0)
-        conv.SetOutputCoordinateSystem(RWMesh_CoordinateSystem.RWMesh_CoordinateSystem_glTF)
-        writer.SetParallel(False)
-        try:
-            ok = writer.Perform(doc, TColStd_IndexedDataMapOfStringString(), Message_ProgressRange())
-        except Exception as exc:  # noqa: BLE001
-            raise KernelError("RWGltf_CafWriter.Perform", str(exc)) from None
-    if not ok:
-        raise KernelError("RWGltf_CafWriter.Perform", f"writing {path} failed")
+            result = atomic.atomic_write(target, atomic.bytes_producer(data),
+                                         lambda tmp, data=data: verified(tmp, data, items, options))
+            break
+        except CheckFailed as exc:
+            if k + 1 == len(ways):
+                if rejected:
+                    others = "; ".join(rejected)
+                    raise CheckFailed(f"{exc} (other ways of writing failed too: {others})") from None
+                raise
+            rejected.append(f"{writing.describe()} did not verify: {exc}")
+    return _report(target, items, writing, result, options, notes + rejected)
