@@ -43,13 +43,6 @@ class Built:
     vbreaks: Any = None
 
 
-def _sampled_size(surface) -> float:
-    """Bounding-box diagonal of a 33 x 33 parameter grid of the surface."""
-    (u0, u1), (v0, v1) = surface.domain
-    p = surface.grid(np.linspace(u0, u1, 33), np.linspace(v0, v1, 33)).reshape(-1, 3)
-    return float(np.linalg.norm(p.max(0) - p.min(0)))
-
-
 @dataclass
 class Request:
     """What :func:`parasurf.brep.build` asks of a builder.
@@ -71,9 +64,8 @@ class Request:
 
     @functools.cached_property
     def size(self) -> float:
-        """The part size: the analytic layer's ``extent()``, computed once."""
-        extent = getattr(self.surface, "extent", None)
-        return float(extent()) if extent is not None else _sampled_size(self.surface)
+        """The part size: the analytic layer's ``extent()`` (bounding-box diagonal), computed once."""
+        return float(self.surface.extent())
 
     @property
     def tolerance(self) -> float:

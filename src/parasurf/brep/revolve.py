@@ -42,16 +42,11 @@ inside the spans for derivatives, plus the span ends.
 """
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from OCP.BRep import BRep_Tool
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeRevol
 from OCP.Geom import Geom_SurfaceOfRevolution
 
-from ..analytic import curves as analytic_curves
-from ..analytic import splines
-from ..analytic.base import TransformedCurve
 from ..analytic.surfaces.revolution import Revolution
 from ..errors import KernelError
 from ..kernel import convert, guard, topo
@@ -68,32 +63,10 @@ _KINDS = {
 }
 
 
-@functools.singledispatch
-def _interior_breaks(curve) -> list[float]:
-    """Interior parameters where the curve may lose smoothness (none for a smooth curve)."""
-    return []
-
-
-@_interior_breaks.register
-def _(curve: analytic_curves.Polyline) -> list[float]:
-    return list(range(1, curve.n_segments))
-
-
-@_interior_breaks.register
-def _(curve: splines.BSplineCurve) -> list[float]:
-    lo, hi = curve.domain
-    return [x for x in np.asarray(curve.knots, dtype=np.float64) if lo < x < hi]
-
-
-@_interior_breaks.register
-def _(curve: TransformedCurve) -> list[float]:
-    return list(breakpoints(curve.base))
-
-
 def breakpoints(curve) -> np.ndarray:
     """Parameters where the curve may lose smoothness (span ends), sorted, including the domain ends."""
     lo, hi = curve.domain
-    return np.unique(np.asarray([lo, hi] + _interior_breaks(curve), dtype=np.float64))
+    return np.unique(np.r_[lo, hi, curve.breakpoints()].astype(np.float64))
 
 
 def span_samples(curve, per_span: int = 65):

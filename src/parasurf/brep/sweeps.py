@@ -26,7 +26,6 @@ from ..errors import KernelError
 from ..kernel import convert, guard, topo
 from . import curves, fit, make
 from .registry import Built, Request, closes, construction, identity_param
-from .revolve import breakpoints
 
 __all__: list[str] = []
 
@@ -132,9 +131,10 @@ def _caps(geoms: list, bv: np.ndarray) -> list:
 def fitted(surface, make_solid: bool, size: float, tol: float) -> Built:
     """Fitted B-spline patches, one per smooth span of the profile and of the path (module docstring)."""
     prof = surface.profile
-    bu = breakpoints(prof)
-    path = _path(surface)
-    bv = breakpoints(path) if path is not None else np.asarray(surface.domain[1], dtype=np.float64)
+    (t0, t1), (s0, s1) = surface.domain
+    inner_t, inner_s = surface.breakpoints()
+    bu = np.unique(np.r_[t0, t1, inner_t].astype(np.float64))
+    bv = np.unique(np.r_[s0, s1, inner_s].astype(np.float64))
     lin = _is_linear_span(prof)
     if len(bu) == 2 and profile_closed(prof, size):
         # a single patch closing on itself has two coincident boundary edges, which the Boolean
@@ -150,7 +150,7 @@ def fitted(surface, make_solid: bool, size: float, tol: float) -> Built:
             devs.append(f.deviation)
             counts.append(f.samples)
     kind = {"helical": "sweep-helical", "path": "sweep-path"}.get(surface.kind, "sweep")
-    frame = surface.frame if path is not None else None
+    frame = surface.frame if isinstance(surface, PathSweep) else None
     note = (f"{kind}{' (frame ' + frame + ')' if frame else ''}: B-spline interpolation of the analytic "
             f"surface at its own (t, s), {len(faces)} patch(es), samples {counts[0][0]} x {counts[0][1]} "
             f"(first patch), max parametric deviation {max(devs):.3g} <= tolerance {tol:.3g}")
