@@ -9,7 +9,7 @@ from scipy.interpolate import BSpline
 
 import parasurf as ps
 from parasurf.brep import BrepBuild, build, to_brep
-from parasurf.analytic import transforms as T
+from parasurf.analytic import transforms
 
 PI = math.pi
 
@@ -545,13 +545,13 @@ def test_solid_false_gives_the_shell_of_a_closed_surface(brep_tools):
 
 
 def test_transformed_surfaces_rigid_keep_type_affine_exact(brep_tools):
-    m = T.rotate_z(0.3) @ T.translate(1, 2, 3)
+    m = transforms.rotate_z(0.3) @ transforms.translate(1, 2, 3)
     s = ps.Sphere(1.5).transform(m)
     b = build(s)
     assert brep_tools.geom_types(b.shape) == ["Geom_SphericalSurface"]
     th, ph = tp(grid(0, PI, 5), grid(0, 2 * PI, 7))
     assert brep_tools.max_distance(b.shape, s.evaluate(th, ph)) < 1e-12 * 3
-    s2 = ps.Cone(1.0, 2.0, 3.0).transform(T.scale(1.0, 2.0, 0.5))
+    s2 = ps.Cone(1.0, 2.0, 3.0).transform(transforms.scale(1.0, 2.0, 0.5))
     b2 = build(s2)
     assert b2.exact and b2.face_param is None
     t, ph = tp(grid(0, 1, 5), grid(0, 2 * PI, 9))
@@ -561,7 +561,7 @@ def test_transformed_surfaces_rigid_keep_type_affine_exact(brep_tools):
 def test_transformed_profile_revolution_about_an_arbitrary_axis(brep_tools):
     # an off-axis circle turned about an inclined axis: a torus, placed by Eq. 6-9
     axis_p, axis_d = np.array([1.0, 2.0, 3.0]), np.array([1.0, 1.0, 0.0]) / math.sqrt(2)
-    prof = ps.Ellipse(0.5, 0.5, center=(0.0, 2.0, 0.0)).transform(T.rotate_x(0.0) @ T.translate(*axis_p))
+    prof = ps.Ellipse(0.5, 0.5, center=(0.0, 2.0, 0.0)).transform(transforms.rotate_x(0.0) @ transforms.translate(*axis_p))
     s = ps.Revolution(prof, axis_point=axis_p, axis_direction=axis_d)
     b = build(s, solid=False)
     t, ph = tp(grid(0, 2 * PI, 7), grid(0, 2 * PI, 7))
@@ -590,7 +590,7 @@ def test_ruled_loft_between_closed_squares_is_a_pyramid_frustum(brep_tools):
 
 
 def test_mirrored_solid_is_turned_right_side_out(brep_tools):
-    s = ps.Torus(0.0, 2.0, 0.5, 0.5).transform(T.scale(-1.0, 1.0, 1.0))
+    s = ps.Torus(0.0, 2.0, 0.5, 0.5).transform(transforms.scale(-1.0, 1.0, 1.0))
     b = build(s)
     assert type(b.shape).__name__ == "Solid" and valid(b)
     assert brep_tools.volume(b.shape) == pytest.approx(2 * PI ** 2 * 2.0 * 0.25, rel=1e-9)
@@ -605,8 +605,8 @@ def test_tube_along_an_arc_frenet_is_a_boolean_valid_solid(brep_tools):
     # circle r = 0.3 in the plane normal to the start tangent of a quarter circle of radius 3:
     # Pappus-Guldin V = pi r^2 * (3 pi / 2)
     r, big = 0.3, 3.0
-    prof = ps.Ellipse(r, r).transform(T.rotate_y(PI / 2))        # circle in the yz plane at the origin
-    path = ps.Ellipse(big, big, t_range=(-PI / 2, 0.0)).transform(T.translate(0, big, 0))  # starts at 0 along +x
+    prof = ps.Ellipse(r, r).transform(transforms.rotate_y(PI / 2))        # circle in the yz plane at the origin
+    path = ps.Ellipse(big, big, t_range=(-PI / 2, 0.0)).transform(transforms.translate(0, big, 0))  # starts at 0 along +x
     s = ps.PathSweep(prof, path, "frenet")
     b = build(s)
     assert type(b.shape).__name__ == "Solid" and valid(b) and _boolean_valid(b.shape)

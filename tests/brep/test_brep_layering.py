@@ -64,3 +64,14 @@ def test_every_ocp_import_is_in_an_allowed_package():
     found = [hit for f in sorted(SOURCE.rglob("*.py"))
              if f.relative_to(SOURCE).parts[0] not in allowed for hit in ocp_imports(f)]
     assert not found, f"OCP imported outside {', '.join(allowed)}: {found}"
+
+
+def test_importing_brep_does_not_import_scipy():
+    # brep.fit imports scipy inside the function that fits; build123d itself imports scipy when
+    # a shape is wrapped, so this is checked at import, in a fresh interpreter.
+    import subprocess
+    import sys
+    code = ("import sys, parasurf.brep, parasurf.kernel.evaluate, parasurf.kernel.project; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'scipy'))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

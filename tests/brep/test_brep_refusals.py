@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import parasurf as ps
-from parasurf.analytic import transforms as T
+from parasurf.analytic import transforms
 from parasurf.kernel import guard
 from parasurf.brep import build
 from parasurf.errors import KernelError
@@ -22,7 +22,7 @@ def test_profile_crossing_the_axis():
 
 
 def test_example_6_3_like_crossing_ellipse_is_built_only_on_request():
-    e = ps.Ellipse(5, 1).transform(T.rotate_z(PI / 4))
+    e = ps.Ellipse(5, 1).transform(transforms.rotate_z(PI / 4))
     s = ps.Revolution(e)
     with pytest.raises(ValueError, match="solid=False"):
         build(s)
@@ -49,7 +49,7 @@ def test_profile_on_the_axis():
 
 def test_circle_about_its_own_axis_is_degenerate():
     # the circle x = 0, y^2 + z^2 = 1 turned about x reproduces itself: no surface
-    circle = ps.Ellipse(1, 1).transform(T.rotate_y(PI / 2))
+    circle = ps.Ellipse(1, 1).transform(transforms.rotate_y(PI / 2))
     with pytest.raises(ValueError, match="runs along a circle of rotation"):
         build(ps.Revolution(circle))
 

@@ -1,6 +1,7 @@
-"""The kernel adapter: the only package that imports OCP.
+"""The kernel adapter: with :mod:`parasurf.brep` (which constructs), the only package that imports OCP.
 
-guard (kernel() context, done(), checked()), topo (entities and bounding boxes), convert (gp and
-TColgp arrays), props (accurate area, volume, centroid), evaluate and project (bulk face
-evaluation and foot points).
+guard (kernel() context, done(), checked()), topo (explorer, unwrapping, bounding boxes),
+convert (gp and TColgp values, knot vectors, transforms), props (accurate area, volume,
+centroid), evaluate and project (bulk face evaluation and foot points), prepare (shapes made
+ready for a file), exchange (XCAF documents, STEP text), mesh (meshing, STL and glTF writers).
 """
