@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import parasurf as ps
-from parasurf.kernel import evaluate as OP
-from parasurf.analytic import transforms as T
+from parasurf.analytic import transforms
+from parasurf.kernel import evaluate
 from parasurf.brep import build
 from parasurf.check import CheckReport, cross_check
 
@@ -94,7 +94,7 @@ def test_approximated_helical_sweep_passes_within_its_tolerance():
 def _ex63():
     # Ex. 6-3 about its own axis: ellipse a = 5, b = 1, major axis inclined i = pi/4 to the axis of
     # revolution through its centre. (The text's placement on the axis a0 a1 is a rigid motion.)
-    return ps.Revolution(ps.Ellipse(5.0, 1.0).transform(T.rotate_z(math.pi / 4)))
+    return ps.Revolution(ps.Ellipse(5.0, 1.0).transform(transforms.rotate_z(math.pi / 4)))
 
 
 def test_ex63_self_intersecting_revolution_fails_via_build():
@@ -240,7 +240,7 @@ def _faces_for_evaluator_test():
     out = {}
     for name, s in [("sphere", Solid.make_sphere(2)), ("cyl", Solid.make_cylinder(1, 3)),
                     ("cone", Solid.make_cone(2, 1, 3)), ("torus", Solid.make_torus(3, 1))]:
-        for i, f in enumerate(OP.faces_of(s.wrapped)):
+        for i, f in enumerate(evaluate.faces_of(s.wrapped)):
             out[f"{name}{i}"] = f
     ax = gp_Ax2(gp_Pnt(0, 10, 0), gp_Dir(0, 0, 1), gp_Dir(math.cos(0.7), math.sin(0.7), 0))
     rev = Geom_SurfaceOfRevolution(Geom_Ellipse(gp_Elips(ax, 5.0, 1.0)), gp_Ax1(gp_Pnt(1, 2, 0), gp_Dir(1, 0.2, 0)))
@@ -254,20 +254,20 @@ def _faces_for_evaluator_test():
     out["extrusion"] = BRepBuilderAPI_MakeFace(Geom_SurfaceOfLinearExtrusion(bc, gp_Dir(0.1, 0.2, 1)),
                                                0, 1, 0, 2, 1e-7).Face()
     for name, surf in [("paraboloid", ps.Paraboloid(0.5, 2.0)), ("hyperboloid", ps.Hyperboloid(1.0, 0.5, 1.0))]:
-        for i, f in enumerate(OP.faces_of(build(surf).shape.wrapped)):
+        for i, f in enumerate(evaluate.faces_of(build(surf).shape.wrapped)):
             out[f"{name}{i}"] = f
     net = np.stack(np.meshgrid(np.arange(4.0), np.arange(5.0), indexing="ij"), -1)
     net = np.concatenate([net, np.sin(net[..., :1]) * np.cos(net[..., 1:])], -1)
     w = 1 + 0.3 * np.sin(np.arange(20.0)).reshape(4, 5)
     nurbs = build(ps.BSplineSurface(net, degree_u=2, degree_v=3, weights=w)).shape
-    out["nurbs"] = OP.faces_of(nurbs.wrapped)[0]
+    out["nurbs"] = evaluate.faces_of(nurbs.wrapped)[0]
     return out
 
 
 def test_bulk_evaluator_matches_kernel_d2():
     rng = np.random.default_rng(1)
     for name, f in _faces_for_evaluator_test().items():
-        fg = OP.face_geometry(f)
+        fg = evaluate.face_geometry(f)
         assert fg.evaluate is not None, name
         umin, umax, vmin, vmax = fg.bounds
         U, V = rng.uniform(umin, umax, 12), rng.uniform(vmin, vmax, 12)
@@ -276,7 +276,7 @@ def test_bulk_evaluator_matches_kernel_d2():
         for k in range(12):
             P, d1u, d1v, d2u, d2v, d2uv = gp_Pnt(), gp_Vec(), gp_Vec(), gp_Vec(), gp_Vec(), gp_Vec()
             fg.surface.D2(float(U[k]), float(V[k]), P, d1u, d1v, d2u, d2v, d2uv)
-            ref = [OP._xyz(x) for x in (P, d1u, d1v, d2u, d2uv, d2v)]
+            ref = [evaluate._xyz(x) for x in (P, d1u, d1v, d2u, d2uv, d2v)]
             for m in range(6):
                 assert np.linalg.norm(ours[m][k] - ref[m]) <= 1e-11 * scale * 10, (name, m)
 
@@ -285,7 +285,7 @@ def test_bulk_projection_finds_kernel_foot_points():
     from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
     rng = np.random.default_rng(2)
     for name, f in _faces_for_evaluator_test().items():
-        fg = OP.face_geometry(f)
+        fg = evaluate.face_geometry(f)
         size = float(np.linalg.norm(fg.box[1] - fg.box[0]))
         umin, umax, vmin, vmax = fg.bounds
         # points near the face: on it, displaced along the normal by 1e-3 size
@@ -295,7 +295,7 @@ def test_bulk_projection_finds_kernel_foot_points():
         n = np.cross(Su, Sv)
         n /= np.linalg.norm(n, axis=-1, keepdims=True)
         P = S + 1e-3 * size * n
-        Uf, Vf, d, clipped, conv = OP.project(fg, P, None, size)
+        Uf, Vf, d, clipped, conv = evaluate.project(fg, P, None, size)
         for k in range(10):
             pr = GeomAPI_ProjectPointOnSurf(gp_Pnt(*P[k]), fg.surface, umin, umax, vmin, vmax)
             assert abs(d[k] - pr.LowerDistance()) <= 1e-9 * size, name
@@ -313,7 +313,7 @@ def test_mug_bspline_revolution_passes_at_1e9_area_and_volume():
     assert r.measures["area_method"] == ["quadrature"] and r.measures["volume_method"] == ["quadrature"]
 
 
-@pytest.mark.parametrize("matrix", [T.rotate_z(0.4) @ T.translate(1, 2, 3), T.scale(2.0, 1.0, 0.5)])
+@pytest.mark.parametrize("matrix", [transforms.rotate_z(0.4) @ transforms.translate(1, 2, 3), transforms.scale(2.0, 1.0, 0.5)])
 def test_transformed_sphere_passes(matrix):
     s = ps.Sphere(1.5).transform(matrix)
     r = cross_check(s, samples=SAMPLES)
@@ -349,17 +349,17 @@ def test_self_intersection_timeout_is_reported_not_hidden(tight_helix):
 
 def test_face_integrals_and_untrimmed_test():
     from build123d import Face, Plane, Solid
-    sphere_face = OP.face_geometry(OP.faces_of(Solid.make_sphere(1.25).wrapped)[0])
-    assert OP.is_untrimmed(sphere_face)
-    a, flux, _ = OP.face_integrals(sphere_face)
+    sphere_face = evaluate.face_geometry(evaluate.faces_of(Solid.make_sphere(1.25).wrapped)[0])
+    assert evaluate.is_untrimmed(sphere_face)
+    a, flux, _ = evaluate.face_integrals(sphere_face)
     assert abs(a - 4 * math.pi * 1.25 ** 2) <= 1e-13 * a
     assert abs(abs(flux) / 3 - 4 / 3 * math.pi * 1.25 ** 3) <= 1e-13 * a
-    torus_face = OP.face_geometry(OP.faces_of(Solid.make_torus(3.0, 0.5).wrapped)[0])
-    assert abs(OP.face_integrals(torus_face)[0] - 4 * math.pi ** 2 * 3.0 * 0.5) <= 1e-13 * 60
+    torus_face = evaluate.face_geometry(evaluate.faces_of(Solid.make_torus(3.0, 0.5).wrapped)[0])
+    assert abs(evaluate.face_integrals(torus_face)[0] - 4 * math.pi ** 2 * 3.0 * 0.5) <= 1e-13 * 60
     holed = Face.make_rect(4, 4) - Face.make_rect(1, 1)
-    assert not OP.is_untrimmed(OP.face_geometry(OP.faces_of(holed.wrapped)[0]))
+    assert not evaluate.is_untrimmed(evaluate.face_geometry(evaluate.faces_of(holed.wrapped)[0]))
     disc = Solid.make_cylinder(1.0, 1.0).faces().filter_by(Plane.XY)[0]
-    assert not OP.is_untrimmed(OP.face_geometry(disc.wrapped))
+    assert not evaluate.is_untrimmed(evaluate.face_geometry(disc.wrapped))
 
 
 def test_square_patch_on_a_box_face_finds_the_face_among_six():
@@ -402,7 +402,7 @@ def test_projection_recovers_from_bad_seeds():
     # seeds that point at the wrong place must not survive: the grid takes over where they miss
     u, v = np.meshgrid(np.linspace(0, 4, 6), np.linspace(0, 3, 5), indexing="ij")
     s = ps.BSplineSurface(np.stack([u, v, 0.4 * np.sin(u) * np.cos(1.3 * v)], -1))
-    fg = OP.face_geometry(OP.faces_of(build(s).shape.wrapped)[0])
+    fg = evaluate.face_geometry(evaluate.faces_of(build(s).shape.wrapped)[0])
     (u0, u1), (v0, v1) = s.domain
     uu, vv = np.meshgrid(np.linspace(u0, u1, 15), np.linspace(v0, v1, 15), indexing="ij")
     P = s.evaluate(uu, vv).reshape(-1, 3)
@@ -411,7 +411,7 @@ def test_projection_recovers_from_bad_seeds():
     bad = good.copy()
     bad[::2] = good[::-1][::2]                       # half the seeds belong to other points
     for seeds in (good, bad):
-        U, V, d, _, conv = OP.project(fg, P, (seeds[:, 0], seeds[:, 1]), size)
+        U, V, d, _, conv = evaluate.project(fg, P, (seeds[:, 0], seeds[:, 1]), size)
         assert np.all(conv)
         assert np.max(d) <= 1e-12 * size
         assert np.allclose(np.stack([U, V], -1), good, atol=1e-9)

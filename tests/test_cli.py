@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 from parasurf.app import cli, pipeline
-from parasurf.app.report import PART_FIELDS
+from parasurf.app.report_json import PART_FIELDS
+from parasurf.check import CheckReport
 
 REPO = Path(__file__).resolve().parents[1]
 CONSOLE = Path(sys.executable).with_name("parasurf")
@@ -28,16 +29,20 @@ def fake_kernel(monkeypatch):
     import build123d as bd
 
     def build(part):
-        return types.SimpleNamespace(shape=bd.Solid.make_sphere(2.0), exact=True, tolerance=1e-7,
+        # the B-rep of the part's own sphere, as a real build would make it
+        return types.SimpleNamespace(shape=bd.Solid.make_sphere(part.surface.r), exact=True, tolerance=1e-7,
                                      kind="sphere", notes=())
 
     def check(part, built, samples):
         fail = bool(part.build_options.get("fake_fail"))
-        return types.SimpleNamespace(
+        r = part.surface.r
+        return CheckReport(
+            samples=tuple(samples), n_points=samples[0] * samples[1], size=2 * r, tolerance=2e-9 * r, exact=True,
             max_distance=0.1 if fail else 1e-12, rms_distance=1e-13, max_normal_angle=0.0,
-            max_curvature_error=0.0, area_analytic=16 * math.pi, area_brep=16 * math.pi,
-            volume_analytic=32 / 3 * math.pi, volume_brep=32 / 3 * math.pi, valid=True, passed=not fail,
-            reasons=["max distance 0.1 > bound 4e-9"] if fail else [], size=4.0)
+            max_curvature_error=0.0, area_analytic=4 * math.pi * r**2, area_brep=4 * math.pi * r**2,
+            area_error=0.0, volume_analytic=4 / 3 * math.pi * r**3, volume_brep=4 / 3 * math.pi * r**3,
+            volume_error=0.0, valid=True, passed=not fail,
+            reasons=["max distance 0.1 > bound 4e-9"] if fail else [])
 
     def export(fmt, part, built, path, unit):
         path.write_text(f"{fmt} {unit}\n")

@@ -27,7 +27,7 @@ import pytest
 from parasurf.app import pictures as _pictures
 from parasurf.app.cli import example_scripts
 from parasurf.app.pipeline import run
-from parasurf.app.report import PART_FIELDS
+from parasurf.app.report_json import PART_FIELDS
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples"

@@ -20,17 +20,21 @@ import parasurf as ps
 from parasurf.app import pictures as _pictures, pipeline
 from parasurf.errors import KernelError
 from parasurf.app.pipeline import UserError
+from parasurf.app.record import PartRecord, Status, decide
+from parasurf.check import CheckReport
 
 R = 2.0
 
 
-def _check_report(passed=True, reasons=(), distance=1e-12):
-    # Closed forms of the sphere of radius R: area 4 pi R^2, volume 4/3 pi R^3.
-    return types.SimpleNamespace(
+def _check_report(passed=True, reasons=(), distance=1e-12, samples=(64, 64)):
+    # Closed forms of the sphere of radius R: area 4 pi R^2, volume 4/3 pi R^3; the distance
+    # bound is 1e-9 of the size 2 R.
+    return CheckReport(
+        samples=tuple(samples), n_points=samples[0] * samples[1], size=2 * R, tolerance=1e-9 * 2 * R, exact=True,
         max_distance=distance, rms_distance=distance / 3, max_normal_angle=1e-10, max_curvature_error=1e-9,
-        area_analytic=4 * math.pi * R**2, area_brep=4 * math.pi * R**2,
-        volume_analytic=4 / 3 * math.pi * R**3, volume_brep=4 / 3 * math.pi * R**3,
-        valid=True, passed=passed, reasons=list(reasons), size=2 * R)
+        area_analytic=4 * math.pi * R**2, area_brep=4 * math.pi * R**2, area_error=0.0,
+        volume_analytic=4 / 3 * math.pi * R**3, volume_brep=4 / 3 * math.pi * R**3, volume_error=0.0,
+        valid=True, passed=passed, reasons=list(reasons))
 
 
 @pytest.fixture
@@ -51,10 +55,8 @@ def fake_kernel(monkeypatch):
     def check(part, built, samples):
         calls.append(("check", part.name, samples))
         if part.build_options.get("fake_fail"):
-            return _check_report(False, ["max distance 0.1 > bound 1e-9"], distance=0.1)
-        rep = _check_report()
-        rep.tolerance = 4e-9  # the check's distance bound, 1e-9 of the size
-        return rep
+            return _check_report(False, ["max distance 0.1 > bound 1e-9"], distance=0.1, samples=samples)
+        return _check_report(samples=samples)
 
     def export(fmt, part, built, path, unit):
         calls.append(("export", part.name, fmt, unit))
@@ -210,15 +212,15 @@ def test_book_values_beside_computed():
         ps.BookValue("wrong", (math.pi / 2, 0.0), (0.0, 2.0, 0.0), (0.0, 2.001, 0.0)),
     ))
     rows = pipeline.book_values(part)
-    assert [r["label"] for r in rows] == ["Q(pi/3, 0)", "Q(pi/2, pi/2)", "wrong"]
+    assert [r.label for r in rows] == ["Q(pi/3, 0)", "Q(pi/2, pi/2)", "wrong"]
     first = rows[0]
-    assert first["book"] == [1.0, 1.72, 0.0] and first["expected"] == [1.0, 1.732, 0.0]
-    assert first["computed"] == pytest.approx([1.0, math.sqrt(3), 0.0], abs=1e-15)
-    assert first["erratum"] == "printed 1.72"
-    assert first["error"] == pytest.approx(math.sqrt(3) - 1.732, abs=1e-15)
-    assert first["agrees"] is True
-    assert rows[1]["agrees"] is True and rows[1]["error"] < 1e-15
-    assert rows[2]["agrees"] is False and rows[2]["error"] == pytest.approx(1e-3, abs=1e-12)
+    assert first.book == [1.0, 1.72, 0.0] and first.expected == [1.0, 1.732, 0.0]
+    assert first.computed == pytest.approx([1.0, math.sqrt(3), 0.0], abs=1e-15)
+    assert first.erratum == "printed 1.72"
+    assert first.error == pytest.approx(math.sqrt(3) - 1.732, abs=1e-15)
+    assert first.agrees is True
+    assert rows[1].agrees is True and rows[1].error < 1e-15
+    assert rows[2].agrees is False and rows[2].error == pytest.approx(1e-3, abs=1e-12)
 
 
 # ---------------------------------------------------------------------------
@@ -226,19 +228,19 @@ def test_book_values_beside_computed():
 # ---------------------------------------------------------------------------
 def test_passed_part_writes_step_stl_and_pictures(tmp_path, fake_kernel):
     rec = pipeline.process_part(_sphere_part(), tmp_path, formats=("stl", "step"), unit="inch")
-    assert rec["status"] == "passed" and rec["reason"] == "" and rec["unexpected_pass"] is False
-    assert rec["passed"] is True and rec["valid"] is True
-    assert rec["volume_brep"] == pytest.approx(4 / 3 * math.pi * 8)
-    assert rec["step"] == str(tmp_path / "ball.step")
+    assert rec.status == "passed" and rec.reason == "" and rec.unexpected_pass is False
+    assert rec.passed is True and rec.valid is True
+    assert rec.volume_brep == pytest.approx(4 / 3 * math.pi * 8)
+    assert rec.step == str(tmp_path / "ball.step")
     assert (tmp_path / "ball.step").read_text() == "step of ball in inch\n"
     assert (tmp_path / "ball.stl").exists()
     assert [c[2] for c in fake_kernel if c[0] == "export"] == ["step", "stl"]  # canonical order
-    assert set(rec["pictures"]) == {"surface", "deviation", "types"}
-    for path in rec["pictures"].values():
+    assert set(rec.pictures) == {"surface", "deviation", "types"}
+    for path in rec.pictures.values():
         assert _pictures.png_size(open(path, "rb").read()) == (320, 240)
-    assert rec["picture_problems"] == []
-    assert set(rec["timings"]) >= {"build", "check", "export", "pictures", "total"}
-    json.dumps(rec, allow_nan=False)
+    assert rec.picture_problems == []
+    assert set(rec.timings) >= {"build", "check", "export", "pictures", "total"}
+    json.dumps(rec.to_dict(), allow_nan=False)
 
 
 def test_samples_are_capped(tmp_path, fake_kernel):
@@ -249,43 +251,43 @@ def test_samples_are_capped(tmp_path, fake_kernel):
 def test_failing_check_is_failed_and_writes_no_files(tmp_path, fake_kernel):
     (tmp_path / "ball.step").write_text("an earlier run's file")
     rec = pipeline.process_part(_sphere_part(build_options={"fake_fail": True}), tmp_path)
-    assert rec["status"] == "failed"
-    assert rec["reason"] == "max distance 0.1 > bound 1e-9"
-    assert rec["files"] == {} and rec["step"] is None
+    assert rec.status == "failed"
+    assert rec.reason == "max distance 0.1 > bound 1e-9"
+    assert rec.files == {} and rec.step is None
     assert not list(tmp_path.glob("*.step"))
     # The pictures are still drawn: they are how one sees what went wrong.
-    assert set(rec["pictures"]) == {"surface", "deviation", "types"}
+    assert set(rec.pictures) == {"surface", "deviation", "types"}
 
 
 def test_flagged_part_that_fails_is_flagged_with_its_reason(tmp_path, fake_kernel):
     part = _sphere_part(build_options={"fake_fail": True}, flag="self-intersects (Ex. 6-3)")
     rec = pipeline.process_part(part, tmp_path)
-    assert rec["status"] == "flagged"
-    assert rec["reason"] == "self-intersects (Ex. 6-3)"
-    assert rec["problems"] == ["max distance 0.1 > bound 1e-9"]
+    assert rec.status == "flagged"
+    assert rec.reason == "self-intersects (Ex. 6-3)"
+    assert rec.problems == ["max distance 0.1 > bound 1e-9"]
 
 
 def test_flagged_part_that_passes_is_reported(tmp_path, fake_kernel):
     rec = pipeline.process_part(_sphere_part(flag="expected to self-intersect"), tmp_path)
-    assert rec["status"] == "passed" and rec["unexpected_pass"] is True
-    assert "expected to self-intersect" in rec["reason"] and "but passed" in rec["reason"]
+    assert rec.status == "passed" and rec.unexpected_pass is True
+    assert "expected to self-intersect" in rec.reason and "but passed" in rec.reason
 
 
 def test_build_error_is_recorded_not_raised(tmp_path, fake_kernel):
     rec = pipeline.process_part(_sphere_part(build_options={"fake_raise": True}), tmp_path)
-    assert rec["status"] == "failed"
-    assert rec["reason"] == "build: KernelError: BRepBuilderAPI_MakeFace: face not done"
+    assert rec.status == "failed"
+    assert rec.reason == "build: KernelError: BRepBuilderAPI_MakeFace: face not done"
     assert ("check", "ball", (64, 64)) not in fake_kernel
-    assert rec["files"] == {}
+    assert rec.files == {}
     # No B-rep: the deviation picture says so instead of failing the part.
-    assert any("deviation" in p for p in rec["picture_problems"])
+    assert any("deviation" in p for p in rec.picture_problems)
 
 
 def test_export_error_fails_the_part(tmp_path, fake_kernel, monkeypatch):
     rec = pipeline.process_part(_sphere_part(build_options={"fake_export_raise": True}), tmp_path, formats=("step",))
-    assert rec["status"] == "failed"
-    assert "export step: KernelError: STEPControl_Writer: write failed" in rec["reason"]
-    assert rec["step"] is None
+    assert rec.status == "failed"
+    assert "export step: KernelError: STEPControl_Writer: write failed" in rec.reason
+    assert rec.step is None
 
 
 def test_export_error_removes_the_parts_other_files(tmp_path, fake_kernel, monkeypatch):
@@ -299,21 +301,21 @@ def test_export_error_removes_the_parts_other_files(tmp_path, fake_kernel, monke
 
     monkeypatch.setattr(pipeline, "_export", export)
     rec = pipeline.process_part(_sphere_part(), tmp_path, formats=("step", "stl"))
-    assert rec["status"] == "failed" and "export stl: OSError" in rec["reason"]
-    assert rec["files"] == {} and rec["step"] is None
+    assert rec.status == "failed" and "export stl: OSError" in rec.reason
+    assert rec.files == {} and rec.step is None
     assert not list(tmp_path.glob("ball.*"))
 
 
 def test_book_mismatch_fails_the_part(tmp_path, fake_kernel):
     part = _sphere_part(book=(ps.BookValue("Q(pi/2, 0)", (math.pi / 2, 0.0), (0, 2, 0), (0.0, 2.5, 0.0)),))
     rec = pipeline.process_part(part, None)
-    assert rec["status"] == "failed" and rec["reason"].startswith("book value Q(pi/2, 0): computed")
+    assert rec.status == "failed" and rec.reason.startswith("book value Q(pi/2, 0): computed")
 
 
 def test_check_only_writes_nothing(tmp_path, fake_kernel, monkeypatch):
     monkeypatch.chdir(tmp_path)
     rec = pipeline.process_part(_sphere_part(), None)
-    assert rec["status"] == "passed" and rec["files"] == {} and rec["pictures"] == {}
+    assert rec.status == "passed" and rec.files == {} and rec.pictures == {}
     assert list(tmp_path.iterdir()) == []
     assert not [c for c in fake_kernel if c[0] == "export"]
 
@@ -331,7 +333,7 @@ def test_process_part_validates_its_arguments(tmp_path):
 def test_surface_types_of_a_sphere_are_elliptic(fake_kernel):
     # K = 1/r^2 > 0 everywhere on a sphere (Table 6-2: elliptic).
     rec = pipeline.process_part(_sphere_part(), None)
-    assert rec["surface_types"] == {"elliptic": 1.0}
+    assert rec.surface_types == {"elliptic": 1.0}
 
 
 def test_projection_fallback_measures_distance(tmp_path):
@@ -396,9 +398,8 @@ def test_run_unwritable_outdir(tmp_path, fake_kernel):
 def test_deviation_map_uses_the_checks_per_sample_distances(tmp_path, fake_kernel, monkeypatch):
     # When the check report carries distances for its linspace grid, no projection is made.
     def check(part, built, samples):
-        rep = _check_report()
-        rep.samples = samples
-        rep.distances = np.full(samples[0] * samples[1], 1e-13)
+        rep = _check_report(samples=samples)
+        rep.distances = np.full(samples, 1e-13)
         return rep
 
     def no_projection(*a):
@@ -407,30 +408,79 @@ def test_deviation_map_uses_the_checks_per_sample_distances(tmp_path, fake_kerne
     monkeypatch.setattr(pipeline, "_check", check)
     monkeypatch.setattr(pipeline, "_project_distances", no_projection)
     rec = pipeline.process_part(_sphere_part(samples=(8, 9)), tmp_path, formats=())
-    assert rec["picture_problems"] == []
-    assert rec["picture_sources"] == {"deviation": "cross-check samples, 8x9"}
+    assert rec.picture_problems == []
+    assert rec.picture_sources == {"deviation": "cross-check samples, 8x9"}
 
 
 def test_deviation_map_falls_back_to_projection(tmp_path, fake_kernel):
     rec = pipeline.process_part(_sphere_part(), tmp_path, formats=())
-    assert rec["picture_sources"]["deviation"].startswith("OpenCascade projection")
+    assert rec.picture_sources["deviation"].startswith("OpenCascade projection")
 
 
 def test_independent_projection_catches_what_the_check_missed(tmp_path, fake_kernel):
     # The stand-in check passes, but the B-rep is a sphere of radius 2.001 against the analytic
     # radius 2: every sample is 1e-3 off, far over the 4e-9 bound.
     rec = pipeline.process_part(_sphere_part(build_options={"fake_radius": 2.001}), None)
-    assert rec["passed"] is True  # what the check said
-    assert rec["status"] == "failed"
-    assert rec["independent"]["grid"] == [16, 16] and rec["independent"]["unmeasured"] == 0
-    assert rec["independent"]["max_distance"] == pytest.approx(1e-3, abs=1e-9)
-    assert "independent projection" in rec["reason"] and "exceeds the bound 4e-09" in rec["reason"]
+    assert rec.check_passed is True  # what the check said
+    assert rec.status == "failed" and rec.passed is False  # what the part is
+    assert rec.independent.grid == [16, 16] and rec.independent.unmeasured == 0
+    assert rec.independent.max_distance == pytest.approx(1e-3, abs=1e-9)
+    assert "independent projection" in rec.reason and "exceeds the bound 4e-09" in rec.reason
+
+
+def test_status_and_passed_cannot_disagree(tmp_path, fake_kernel):
+    # The bug this guards against: the check passed, the independent projection did not, and the
+    # part came out with status "failed" but passed true. One rule (record.decide) now gives both.
+    cases = {
+        "ok": _sphere_part(),
+        "check_fails": _sphere_part(build_options={"fake_fail": True}),
+        "independent_fails": _sphere_part(build_options={"fake_radius": 2.001}),
+        "flagged_fails": _sphere_part(build_options={"fake_fail": True}, flag="known"),
+        "flagged_passes": _sphere_part(flag="known"),
+        "build_raises": _sphere_part(build_options={"fake_raise": True}),
+        "export_raises": _sphere_part(build_options={"fake_export_raise": True}),
+    }
+    seen = {}
+    for label, part in cases.items():
+        rec = pipeline.process_part(part, tmp_path / label, formats=("step",), pictures=False)
+        d = rec.to_dict()
+        assert rec.passed is (rec.status is Status.PASSED), label
+        assert d["passed"] is (d["status"] == "passed"), label
+        assert (d["status"], d["reason"], d["unexpected_pass"]) == (rec.status.value, rec.reason, rec.unexpected_pass)
+        seen[label] = d["status"]
+    assert seen == {"ok": "passed", "check_fails": "failed", "independent_fails": "failed",
+                    "flagged_fails": "flagged", "flagged_passes": "passed", "build_raises": "failed",
+                    "export_raises": "failed"}
+
+
+def test_decide_is_the_one_status_rule():
+    d = decide([], None)
+    assert (d.status, d.reason, d.unexpected_pass) == (Status.PASSED, "", False)
+    d = decide([], "x")
+    assert (d.status, d.reason, d.unexpected_pass) == (Status.PASSED, "flagged (x) but passed", True)
+    d = decide(["a", "b"], "x")
+    assert (d.status, d.reason, d.unexpected_pass) == (Status.FLAGGED, "x", False)
+    d = decide(["a", "b"], None)
+    assert (d.status, d.reason, d.unexpected_pass) == (Status.FAILED, "a; b", False)
+    assert Status.FAILED == "failed" and [s.value for s in Status] == ["passed", "flagged", "failed"]
+
+
+def test_record_to_dict_carries_every_report_field(fake_kernel):
+    from parasurf.app.record import PART_FIELDS
+
+    rec = pipeline.process_part(_sphere_part(), None)
+    assert isinstance(rec, PartRecord)
+    d = rec.to_dict()
+    assert list(d)[:len(PART_FIELDS)] == list(PART_FIELDS)
+    assert d["independent"]["grid"] == [16, 16] and d["book"] == []
+    assert d["check_passed"] is True and d["passed"] is True and d["step"] is None
+    json.dumps(d, allow_nan=False)
 
 
 def test_independent_projection_agrees_on_an_exact_sphere(fake_kernel):
     rec = pipeline.process_part(_sphere_part(), None)
-    assert rec["status"] == "passed"
-    assert rec["independent"]["max_distance"] < 1e-12
+    assert rec.status == "passed"
+    assert rec.independent.max_distance < 1e-12
 
 
 def test_run_folder_failing_midway_is_a_user_error(tmp_path, fake_kernel, monkeypatch):

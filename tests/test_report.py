@@ -1,4 +1,4 @@
-"""parasurf.report and parasurf._pictures: the JSON schema, the summary, the self-contained HTML page.
+"""parasurf.app.report_json, report_html and pictures: the JSON schema, the summary, the self-contained HTML page.
 
 Records are written by hand here (not produced by the pipeline), so the summary's counts,
 worst deviation and slowest part are checked against values chosen in the test.
@@ -12,14 +12,13 @@ import re
 import numpy as np
 import pytest
 
-from parasurf.app import pictures as P
-from parasurf.app import report as R
+from parasurf.app import pictures, report_html, report_json
 
 
 def _png(path, colour="#2e86ab"):
-    fig = P._figure()
+    fig = pictures._figure()
     fig.patch.set_facecolor(colour)
-    path.write_bytes(P._png(fig))
+    path.write_bytes(pictures._png(fig))
     return path
 
 
@@ -56,47 +55,47 @@ def records(tmp_path):
 
 
 def test_summary_counts_worst_slowest(tmp_path, records):
-    rep = R.build_report(records, outdir=tmp_path, command="gallery", formats=("step",))
+    rep = report_json.build_report(records, outdir=tmp_path, command="gallery", formats=("step",))
     s = rep["summary"]
     assert (s["total"], s["passed"], s["flagged"], s["failed"], s["unexpected_passes"]) == (4, 2, 1, 1, 1)
     assert s["ok"] is False
     assert s["worst_deviation"] == {"name": "gamma", "max_distance": 1e-2, "relative": 1e-2 / 4.0}
     assert s["slowest"] == {"name": "beta", "seconds": 2.5}
     # Four STEP files of 100 bytes and twelve pictures.
-    pictures = sum((tmp_path / f"{n}-{k}.png").stat().st_size
+    picture_bytes = sum((tmp_path / f"{n}-{k}.png").stat().st_size
                    for n in ("alpha", "beta", "gamma", "delta") for k in ("surface", "deviation", "types"))
-    assert s["output_bytes"] == 400 + pictures
+    assert s["output_bytes"] == 400 + picture_bytes
 
 
 def test_paths_relative_to_the_report(tmp_path, records):
     sub = tmp_path / "report-here"
     sub.mkdir()
-    rep = R.build_report(records, outdir=sub)
+    rep = report_json.build_report(records, outdir=sub)
     p = rep["parts"][0]
     assert p["step"] == "../alpha.step" and p["files"] == {"step": "../alpha.step"}
     assert p["pictures"]["surface"] == "../alpha-surface.png"
 
 
 def test_json_schema_and_strictness(tmp_path, records):
-    rep = R.build_report(records, outdir=tmp_path)
-    path = R.write_json(rep, tmp_path / "report.json")
+    rep = report_json.build_report(records, outdir=tmp_path)
+    path = report_json.write_json(rep, tmp_path / "report.json")
     data = json.loads(path.read_text())
-    assert data["schema"] == R.SCHEMA_VERSION and isinstance(data["parts"], list)
+    assert data["schema"] == report_json.SCHEMA_VERSION and isinstance(data["parts"], list)
     for p in data["parts"]:
-        assert set(R.PART_FIELDS) <= set(p)
+        assert set(report_json.PART_FIELDS) <= set(p)
         for b in p["book"]:
             assert set(b) >= {"label", "params", "book", "expected", "computed", "erratum"}
     assert set(data["summary"]) >= {"total", "passed", "flagged", "failed", "worst_deviation", "slowest",
                                     "output_bytes", "elapsed", "versions", "ok"}
     records[0]["max_distance"] = float("nan")
     with pytest.raises(ValueError):
-        R.to_json(R.build_report(records, outdir=tmp_path))
+        report_json.to_json(report_json.build_report(records, outdir=tmp_path))
     assert not list(tmp_path.glob(".report.json*"))  # no temporary left behind
 
 
 def test_html_is_self_contained_and_escaped(tmp_path, records):
-    rep = R.build_report(records, outdir=tmp_path, command="gallery")
-    page = R.write_html(rep, tmp_path / "report.html", pictures_root=tmp_path).read_text()
+    rep = report_json.build_report(records, outdir=tmp_path, command="gallery")
+    page = report_html.write_html(rep, tmp_path / "report.html", pictures_root=tmp_path).read_text()
     for name in ("alpha", "beta", "gamma", "delta"):
         assert f'id="{name}"' in page
     imgs = re.findall(r'<img [^>]*src="([^"]+)"', page)
@@ -117,24 +116,24 @@ def test_png_helpers_and_sizes():
     t, p = np.linspace(0, np.pi, 12), np.linspace(0, 2 * np.pi, 16)
     tt, pp = np.meshgrid(t, p, indexing="ij")
     pts = np.stack([np.cos(tt), np.sin(tt) * np.cos(pp), np.sin(tt) * np.sin(pp)], axis=-1)
-    for data in (P.render_surface(pts, pts, (0.2, 0.4, 0.8)),
-                 P.render_deviation(t, p, np.full((12, 16), 1e-9), param_names=("t", "phi"), bound=1e-8),
-                 P.render_types(t, p, np.full((12, 16), "planar")),
-                 P.render_message("nothing")):
-        assert P.png_size(data) == (320, 240)
+    for data in (pictures.render_surface(pts, pts, (0.2, 0.4, 0.8)),
+                 pictures.render_deviation(t, p, np.full((12, 16), 1e-9), param_names=("t", "phi"), bound=1e-8),
+                 pictures.render_types(t, p, np.full((12, 16), "planar")),
+                 pictures.render_message("nothing")):
+        assert pictures.png_size(data) == (320, 240)
     with pytest.raises(ValueError, match="PNG"):
-        P.png_size(b"GIF89a" + b"\0" * 30)
+        pictures.png_size(b"GIF89a" + b"\0" * 30)
 
 
 def test_picture_argument_checks():
     with pytest.raises(ValueError, match=r"points: expected an \(n, m, 3\) grid"):
-        P.render_surface(np.zeros((4, 3)), np.zeros((4, 3)))
+        pictures.render_surface(np.zeros((4, 3)), np.zeros((4, 3)))
     with pytest.raises(ValueError, match="normals: expected shape"):
-        P.render_surface(np.zeros((4, 4, 3)), np.zeros((4, 3, 3)))
+        pictures.render_surface(np.zeros((4, 4, 3)), np.zeros((4, 3, 3)))
     with pytest.raises(ValueError, match=r"distances: expected shape \(len\(us\), len\(vs\)\) = \(3, 4\)"):
-        P.render_deviation(np.arange(3.0), np.arange(4.0), np.zeros((4, 3)))
+        pictures.render_deviation(np.arange(3.0), np.arange(4.0), np.zeros((4, 3)))
     with pytest.raises(ValueError, match="types: expected shape"):
-        P.render_types(np.arange(3.0), np.arange(4.0), np.full((3, 3), "planar"))
+        pictures.render_types(np.arange(3.0), np.arange(4.0), np.full((3, 3), "planar"))
 
 
 def _colours(data: bytes) -> np.ndarray:
@@ -155,8 +154,8 @@ def test_type_map_draws_each_class_in_its_colour():
     u, v = np.linspace(0, 1, 10), np.linspace(0, 1, 10)
     types = np.where(np.arange(10)[:, None] < 5, "hyperbolic", "parabolic").repeat(1, axis=1)
     types = np.broadcast_to(types, (10, 10))
-    px = _colours(P.render_types(u, v, types))
-    elliptic, hyperbolic, parabolic, planar = P.TYPE_COLOURS
+    px = _colours(pictures.render_types(u, v, types))
+    elliptic, hyperbolic, parabolic, planar = pictures.TYPE_COLOURS
     assert _has(px, hyperbolic, 3000) and _has(px, parabolic, 3000)
     assert not _has(px, elliptic, 1000) and not _has(px, planar, 1000)
     assert _has(px, elliptic, 20) and _has(px, planar, 20)  # legend entries are always shown

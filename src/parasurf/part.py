@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from . import analytic as _an
-from .analytic import _validate as V
+from .analytic import _validate
+from .analytic.base import Surface
 
 __all__ = ["Part", "BookValue"]
 
@@ -42,7 +42,7 @@ class BookValue:
     expected: tuple[float, ...]
     erratum: str = ""
 
-    def computed(self, surface: "_an.Surface") -> np.ndarray:
+    def computed(self, surface: "Surface") -> np.ndarray:
         """The point parasurf computes at ``params``."""
         return surface.evaluate(*self.params)
 
@@ -93,17 +93,17 @@ class Part:
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or not all(c.isalnum() or c in "-_" for c in self.name):
             raise ValueError(f"name: expected a non-empty file-safe name (letters, digits, - and _), got {self.name!r}")
-        if not isinstance(self.surface, _an.Surface):
+        if not isinstance(self.surface, Surface):
             raise ValueError(f"surface: expected a parasurf Surface, got {type(self.surface).__name__}")
-        rgb = V.finite_array("color", self.color, ndim=1)
+        rgb = _validate.finite_array("color", self.color, ndim=1)
         if rgb.shape != (3,) or rgb.min() < 0 or rgb.max() > 1:
             raise ValueError(f"color: expected three numbers in [0, 1], got {self.color!r}")
         if self.solid not in ("auto", True, False):
             raise ValueError(f"solid: expected 'auto', True or False, got {self.solid!r}")
         if self.thickness is not None:
-            V.scalar("thickness", self.thickness, positive=True)
+            _validate.scalar("thickness", self.thickness, positive=True)
         n = tuple(self.samples)
-        if len(n) != 2 or any(V.integer("samples", k, minimum=2) < 2 for k in n):
+        if len(n) != 2 or any(_validate.integer("samples", k, minimum=2) < 2 for k in n):
             raise ValueError(f"samples: expected two integers >= 2, got {self.samples!r}")
         for b in self.book:
             if not isinstance(b, BookValue):

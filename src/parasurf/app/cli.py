@@ -1,4 +1,4 @@
-"""The ``parasurf`` command line: a thin layer over :mod:`parasurf.pipeline`.
+"""The ``parasurf`` command line: a thin layer over :mod:`parasurf.app.pipeline`.
 
     parasurf build PART.py [-o out/] [--format step,stl,gltf] [--unit mm|inch|m] [--json]
     parasurf check PART.py [--json]
@@ -16,6 +16,8 @@ import contextlib
 import os
 import sys
 from pathlib import Path
+
+from ..errors import UserError
 
 __all__ = ["main", "default_examples"]
 
@@ -134,8 +136,6 @@ def _stdout_to_stderr():
 
 def example_scripts(folder: Path) -> list[Path]:
     """The part scripts of an examples folder: ``*.py`` not starting with ``_``, sorted."""
-    from .pipeline import UserError
-
     if not folder.is_dir():
         raise UserError(f"{folder}: no examples folder there (give one with --examples DIR)")
     scripts = sorted(p for p in folder.glob("*.py") if not p.name.startswith("_"))
@@ -161,7 +161,7 @@ def _summary_lines(report: dict) -> list[str]:
 
 def main(argv=None) -> int:
     """Run the command line; returns the exit status (the console script exits with it)."""
-    from .pipeline import UserError, run
+    from .pipeline import run
 
     parser = _parser()
     try:
@@ -191,9 +191,9 @@ def main(argv=None) -> int:
         return 130
 
     if args.json:
-        from .report import to_json
+        from . import report_json
 
-        sys.stdout.write(to_json(report))
+        sys.stdout.write(report_json.to_json(report))
     else:
         for line in _summary_lines(report):
             print(line)

@@ -1,34 +1,37 @@
 """The per-part pipeline: part script -> B-rep -> cross-check -> STEP (+ STL, glTF) -> report.
 
-``load_parts`` runs a part script (see :mod:`parasurf.part`), ``process_part``
-takes one :class:`~parasurf.part.Part` through the kernel layers and returns a
-plain, JSON-ready record, and ``run`` does that for many parts with a progress
-bar and writes ``report.json`` and ``report.html``.
+``load_parts`` runs a part script (:mod:`parasurf.app.scripts`), ``process_part`` takes one
+:class:`~parasurf.part.Part` through the stages (book values, build, check, independent
+projection, export, pictures) and returns its :class:`~parasurf.app.record.PartRecord`, and
+``run`` does that for many parts with a progress bar and writes ``report.json`` and
+``report.html``.
 
-A part that raises while being built, checked or exported is recorded as
-failed with its reason; it never stops the run. Mistakes of the user (a missing
-script, a script that raises, an unwritable output folder) are
-:class:`UserError` raised *before* anything is written.
+A part that raises while being built, checked or exported is recorded as failed with its
+reason; it never stops the run. Mistakes of the user (a missing script, a script that raises,
+an unwritable output folder) are :class:`UserError` raised *before* anything is written.
 """
 from __future__ import annotations
 
 import contextlib
 import os
-import runpy
 import sys
 import tempfile
 import time
-import traceback
+from dataclasses import dataclass
 from decimal import Decimal
 from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
 
-from ..io import atomic as _atomic
-from ..errors import ParasurfError, UserError
+from ..errors import UserError
+from ..io import atomic
 from ..part import Part
+from .record import BookRow, IndependentSummary, PartRecord, Status
+from .scripts import collect, load_parts, one_line
 
-__all__ = ["UserError", "FORMATS", "UNITS", "load_parts", "collect", "book_values", "process_part", "run", "Progress"]
+__all__ = ["UserError", "FORMATS", "UNITS", "load_parts", "collect", "book_values", "process_part", "run",
+           "Progress", "PartRecord", "Status"]
 
 #: export formats ``process_part`` knows, in the order they are written
 FORMATS = ("step", "stl", "gltf")
@@ -38,116 +41,10 @@ UNITS = ("mm", "inch", "m")
 #: grid of the shaded picture and of the Table 6-2 map (modest: the page stays light, the run fast)
 _PICTURE_GRID = (40, 40)
 _TYPE_GRID = (48, 48)
-#: grid of the fallback deviation map when the check report has no per-sample distances
+#: grid of the independent projection, and of the deviation map when the check has no per-sample distances
 _DEVIATION_GRID = (16, 16)
-
-
-
-
-# ---------------------------------------------------------------------------
-# loading part scripts
-# ---------------------------------------------------------------------------
-def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
-
-
-def _script_location(exc: BaseException, script: Path) -> str:
-    """``file:line`` of the deepest traceback frame inside ``script`` (where its author can look)."""
-    if isinstance(exc, SyntaxError) and exc.filename and Path(exc.filename).resolve() == script:
-        return f"{script}:{exc.lineno}"
-    line = None
-    for frame in traceback.extract_tb(exc.__traceback__):
-        with contextlib.suppress(OSError):
-            if Path(frame.filename).resolve() == script:
-                line = frame.lineno
-    return f"{script}:{line}" if line is not None else str(script)
-
-
-def _syntax_message(exc: SyntaxError, script: Path) -> str:
-    where = ""
-    if exc.filename and Path(exc.filename).resolve() != script:
-        where = f" (in {exc.filename}:{exc.lineno})"  # a module the script imports
-    return f"{type(exc).__name__}: {exc.msg}{where}"
-
-
-@contextlib.contextmanager
-def _script_dir_on_path(folder: Path):
-    # Running ``python PART.py`` puts the script's folder first on sys.path; do the same,
-    # so a part script can import a helper module next to it.
-    sys.path.insert(0, str(folder))
-    try:
-        yield
-    finally:
-        with contextlib.suppress(ValueError):
-            sys.path.remove(str(folder))
-
-
-def load_parts(path) -> list[Part]:
-    """Run a part script and return the parts it lists.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        A Python file with a module-level ``PARTS`` list of :class:`~parasurf.part.Part`,
-        or a function ``parts()`` returning such a list.
-
-    Returns
-    -------
-    list of Part
-
-    Raises
-    ------
-    UserError
-        The file is missing or not a file, the script raises (reported in one line as
-        ``file:line: Type: message``), it defines neither ``PARTS`` nor ``parts()``, or
-        what it lists is not a list of ``Part`` with distinct names.
-    """
-    script = Path(path)
-    if not script.exists():
-        raise UserError(f"{script}: no such file")
-    if not script.is_file():
-        raise UserError(f"{script}: not a file")
-    script = script.resolve()
-    try:
-        with _script_dir_on_path(script.parent):
-            namespace = runpy.run_path(str(script), run_name="__parasurf_part__")
-    except KeyboardInterrupt:
-        raise
-    except SyntaxError as exc:
-        raise UserError(f"{_script_location(exc, script)}: {_syntax_message(exc, script)}") from None
-    except SystemExit as exc:
-        raise UserError(f"{script}: the script called sys.exit({exc.code!r})") from None
-    except BaseException as exc:  # noqa: BLE001 - any error of the script is the user's to see
-        raise UserError(f"{_script_location(exc, script)}: {_one_line(exc)}") from None
-
-    if "PARTS" in namespace:
-        found, where = namespace["PARTS"], "PARTS"
-    elif callable(namespace.get("parts")):
-        try:
-            found = namespace["parts"]()
-        except KeyboardInterrupt:
-            raise
-        except BaseException as exc:  # noqa: BLE001
-            raise UserError(f"{_script_location(exc, script)}: parts() raised {_one_line(exc)}") from None
-        where = "parts()"
-    else:
-        raise UserError(f"{script}: defines neither a PARTS list nor a parts() function")
-
-    if isinstance(found, Part):
-        found = [found]
-    if not isinstance(found, (list, tuple)):
-        raise UserError(f"{script}: {where}: expected a list of parasurf.Part, got {type(found).__name__}")
-    names = set()
-    for i, p in enumerate(found):
-        if not isinstance(p, Part):
-            raise UserError(f"{script}: {where}[{i}]: expected a parasurf.Part, got {type(p).__name__}")
-        if p.name in names:
-            raise UserError(f"{script}: {where}[{i}]: part name {p.name!r} is used twice")
-        names.add(p.name)
-    if not found:
-        raise UserError(f"{script}: {where} is empty")
-    return list(found)
+#: cells per direction of the Table 6-2 share in the JSON report
+_TYPE_SHARE_CELLS = 16
 
 
 # ---------------------------------------------------------------------------
@@ -181,14 +78,25 @@ def _export(fmt: str, part: Part, built, path: Path, unit: str):
     return export.export_gltf(items, path)
 
 
+def _project_distances(built, surface, grid):
+    from ..check import independent_distances
+
+    return independent_distances(surface, built, grid)
+
+
 def _classify(surface, u, v):
     from ..analytic import differential
 
     return differential.classify(surface, u, v)
 
 
+def _write_bytes(path: Path, data: bytes) -> None:
+    """Write whole or not at all (see :mod:`parasurf.io.atomic`)."""
+    atomic.write_bytes(path, data)
+
+
 # ---------------------------------------------------------------------------
-# one part
+# book values
 # ---------------------------------------------------------------------------
 def _float(x):
     """A JSON-safe float (None for missing or non-finite values)."""
@@ -214,12 +122,8 @@ def _value_tolerance(x: float) -> float:
     return max(rounded, 1e-9 * max(1.0, abs(float(x))))
 
 
-def book_values(part: Part) -> list[dict]:
-    """The text's printed values beside the expected and the computed ones.
-
-    Each entry: ``label, params, book, expected, computed, erratum, error`` (largest
-    |computed - expected| over the coordinates), ``tolerance`` and ``agrees``.
-    """
+def book_values(part: Part) -> list[BookRow]:
+    """The text's printed values beside the expected and the computed ones, one row per ``BookValue``."""
     rows = []
     for b in part.book:
         computed = np.asarray(b.computed(part.surface), dtype=float).reshape(-1)
@@ -230,129 +134,304 @@ def book_values(part: Part) -> list[dict]:
             diff = np.abs(computed - expected)
             tols = np.array([_value_tolerance(x) for x in expected])
             err, tol, agrees = float(diff.max()), float(tols.max()), bool(np.all(diff <= tols))
-        rows.append({
-            "label": b.label,
-            "params": [float(p) for p in b.params],
-            "book": [float(x) for x in b.book],
-            "expected": [float(x) for x in expected],
-            "computed": [float(x) for x in computed],
-            "erratum": b.erratum,
-            "error": err,
-            "tolerance": tol,
-            "agrees": agrees,
-        })
+        rows.append(BookRow(b.label, [float(p) for p in b.params], [float(x) for x in b.book],
+                            [float(x) for x in expected], [float(x) for x in computed], b.erratum, err, tol, agrees))
     return rows
 
 
-def _sample_distances(report, built, surface, independent=None):
-    """(us, vs, distances (n, m), source) for the deviation map.
-
-    Taken from the cross-check report when it carries per-sample distances; otherwise the
-    pipeline's own projection ``independent`` (us, vs, d), measured here when not given.
-    """
-    d = getattr(report, "distances", None)
-    samples = getattr(report, "samples", None)
-    if d is not None and samples is not None and len(samples) == 2:
-        nu, nv = (int(n) for n in samples)
-        d = np.asarray(d, dtype=float)
-        if d.size == nu * nv:
-            # The check samples the domain on a linspace grid, boundaries included.
-            (u0, u1), (v0, v1) = surface.domain
-            us = np.asarray(getattr(report, "us", None) if getattr(report, "us", None) is not None
-                            else np.linspace(u0, u1, nu), float)
-            vs = np.asarray(getattr(report, "vs", None) if getattr(report, "vs", None) is not None
-                            else np.linspace(v0, v1, nv), float)
-            return us, vs, d.reshape(nu, nv), f"cross-check samples, {nu}x{nv}"
-    us, vs, d = independent if independent is not None else _project_distances(built, surface, _DEVIATION_GRID)
-    return us, vs, d, "OpenCascade projection (BRepExtrema) on a {}x{} grid".format(*_DEVIATION_GRID)
+def _fmt_point(p) -> str:
+    return "(" + ", ".join(f"{x:.6g}" for x in p) + ")"
 
 
-def _independent_summary(measured, surface) -> dict:
+# ---------------------------------------------------------------------------
+# one part: the stages
+# ---------------------------------------------------------------------------
+@dataclass
+class _Work:
+    """One part on its way through the stages: what each stage produced, and the record."""
+
+    part: Part
+    record: PartRecord
+    grid: tuple[int, int]
+    built: Any = None
+    report: Any = None          # the cross-check's CheckReport
+    independent: tuple | None = None   # (us, vs, distances) of the independent projection
+
+
+def _start_record(part: Part, script, unit: str) -> PartRecord:
+    surface = part.surface
+    return PartRecord(name=part.name, script=None if script is None else str(script),
+                      description=part.description, equations=list(part.equations),
+                      surface=type(surface).__name__, param_names=list(surface.param_names),
+                      domain=[[float(a) for a in interval] for interval in surface.domain],
+                      flag=part.flag, step_unit=unit)
+
+
+def _book_stage(work: _Work) -> None:
+    record = work.record
+    record.book = book_values(work.part)
+    for row in record.book:
+        if not row.agrees:
+            record.problems.append(f"book value {row.label}: computed {_fmt_point(row.computed)} "
+                                   f"differs from expected {_fmt_point(row.expected)}")
+
+
+def _build_stage(work: _Work) -> None:
+    built = work.built = _build(work.part)
+    record = work.record
+    record.kind, record.exact, record.tolerance = built.kind, built.exact, _float(built.tolerance)
+    record.notes = [str(n) for n in (built.notes or ())]
+
+
+#: the cross-check's figures a record carries, by the same names
+_CHECK_FIGURES = ("max_distance", "rms_distance", "max_normal_angle", "max_curvature_error", "area_analytic",
+                  "area_brep", "volume_analytic", "volume_brep", "size")
+
+
+def _check_stage(work: _Work) -> None:
+    report = work.report = _check(work.part, work.built, work.grid)
+    record = work.record
+    record.samples = list(work.grid)
+    record.distance_bound = _float(report.tolerance)
+    for key in _CHECK_FIGURES:
+        setattr(record, key, _float(getattr(report, key)))
+    record.valid, record.check_passed = bool(report.valid), bool(report.passed)
+    record.check_reasons = [str(r) for r in report.reasons]
+    if not report.passed:
+        record.problems.extend(record.check_reasons or ["the cross-check failed"])
+
+
+def _independent_summary(measured) -> IndependentSummary:
     us, vs, d = measured
     ok = np.isfinite(d)
-    out = {"grid": [int(us.size), int(vs.size)], "method": "BRepExtrema_DistShapeShape to the faces",
-           "max_distance": None, "at": None, "unmeasured": int(d.size - ok.sum())}
+    worst = at = None
     if ok.any():
         i, j = np.unravel_index(np.argmax(np.where(ok, d, -np.inf)), d.shape)
-        out["max_distance"] = float(d[i, j])
-        out["at"] = [float(us[i]), float(vs[j])]
+        worst, at = float(d[i, j]), [float(us[i]), float(vs[j])]
+    return IndependentSummary([int(us.size), int(vs.size)], "BRepExtrema_DistShapeShape to the faces", worst, at,
+                              int(d.size - ok.sum()))
+
+
+def _independent_stage(work: _Work) -> None:
+    # A second opinion on a grid of its own: an approximated B-rep fitted through the
+    # check's very sample points would otherwise look exact there (seen on sweeps).
+    work.independent = _project_distances(work.built, work.part.surface, _DEVIATION_GRID)
+    record = work.record
+    summary = record.independent = _independent_summary(work.independent)
+    bound = record.distance_bound
+    if summary.max_distance is not None and bound is not None and summary.max_distance > bound:
+        at = ", ".join(f"{x:.6g}" for x in summary.at)
+        record.problems.append(f"independent projection ({summary.method}): max distance "
+                               f"{summary.max_distance:.3g} at ({at}) exceeds the bound {bound:.3g}")
+    if summary.unmeasured:
+        record.problems.append(f"independent projection: {summary.unmeasured} sample(s) could not be measured")
+
+
+#: (label in a problem, timing key, stage): each needs the ones before; the first that raises ends the run
+_STAGES: tuple[tuple[str, str, Callable[[_Work], None]], ...] = (
+    ("book values", "book", _book_stage),
+    ("build", "build", _build_stage),
+    ("check", "check", _check_stage),
+    ("independent projection", "independent", _independent_stage),
+)
+
+
+def _run_stages(work: _Work) -> None:
+    for label, key, stage in _STAGES:
+        started = time.perf_counter()
+        try:
+            stage(work)
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:  # noqa: BLE001 - one part's failure is recorded, the run goes on
+            work.record.problems.append(f"{label}: {one_line(exc)}")
+            return
+        work.record.timings[key] = time.perf_counter() - started
+
+
+# ---------------------------------------------------------------------------
+# one part: files
+# ---------------------------------------------------------------------------
+def _export_summary(d: dict) -> dict:
+    """What the report keeps of an export report: size, unit, and the re-read comparison."""
+    keep = ("unit", "schema", "bytes", "verified", "validation_properties", "split_closed", "pcurves", "notes",
+            "triangles", "deflection")
+    out = {k: d[k] for k in keep if k in d}
+    items = d.get("items") or []
+    if items:
+        out["items"] = [{k: it.get(k) for k in ("name", "n_solids", "n_faces", "volume", "area", "reimport")}
+                        for it in items]
     return out
 
 
-def _project_distances(built, surface, grid):
-    from ..check import independent_distances
-
-    return independent_distances(surface, built, grid)
+def _file_name(name: str, fmt: str) -> str:
+    return f"{name}.{'glb' if fmt == 'gltf' else fmt}"
 
 
-def _pictures(part: Part, built, report, independent, folder: Path, unit: str) -> tuple[dict, list[str], dict]:
-    """Write the three PNGs of a part; returns ({kind: path}, problems, {kind: where the data came from})."""
-    from . import pictures as P
-
-    surface = part.surface
-    names = tuple(getattr(surface, "param_names", ("u", "v")))
-    (u0, u1), (v0, v1) = surface.domain
-    folder.mkdir(parents=True, exist_ok=True)
-    written, problems, sources = {}, [], {}
-
-    def draw(kind, fn):
+def _write_exports(work: _Work, outdir: Path, formats: tuple[str, ...], unit: str) -> None:
+    """Export in each format until one fails (the failure becomes a problem of the part)."""
+    record = work.record
+    started = time.perf_counter()
+    for fmt in formats:
+        path = outdir / _file_name(work.part.name, fmt)
         try:
-            data = fn()
+            written = _export(fmt, work.part, work.built, path, unit)
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            record.problems.append(f"export {fmt}: {one_line(exc)}")
+            break
+        record.files[fmt] = str(path)
+        if written is not None:
+            record.exports[fmt] = _export_summary(written.to_dict())
+    record.timings["export"] = time.perf_counter() - started
+
+
+def _export_stage(work: _Work, outdir: Path, formats: tuple[str, ...], unit: str) -> None:
+    """Files only for a part that has not failed; a failed part leaves none of its name behind."""
+    record = work.record
+    if work.built is not None and record.status is not Status.FAILED and formats:
+        _write_exports(work, outdir, formats, unit)
+    if record.status is Status.FAILED:
+        # A file that exists is one that checked out: drop what this part wrote before
+        # it failed, and any file of the same name left by an earlier run.
+        for fmt in FORMATS:
+            with contextlib.suppress(FileNotFoundError):
+                (outdir / _file_name(work.part.name, fmt)).unlink()
+        record.files, record.exports = {}, {}
+
+
+def _check_distances(work: _Work):
+    """(us, vs, distances (n, m), source) for the deviation map.
+
+    Taken from the cross-check report when it carries per-sample distances; otherwise the
+    independent projection's, measured here when the run did not get that far.
+    """
+    report, surface = work.report, work.part.surface
+    if report.distances is not None and np.asarray(report.distances).size == int(np.prod(report.samples)):
+        nu, nv = (int(n) for n in report.samples)
+        (u0, u1), (v0, v1) = surface.domain
+        us = np.linspace(u0, u1, nu) if report.us is None else np.asarray(report.us, float)
+        vs = np.linspace(v0, v1, nv) if report.vs is None else np.asarray(report.vs, float)
+        return us, vs, np.asarray(report.distances, float).reshape(nu, nv), f"cross-check samples, {nu}x{nv}"
+    measured = work.independent
+    us, vs, d = measured if measured is not None else _project_distances(work.built, surface, _DEVIATION_GRID)
+    return us, vs, d, "OpenCascade projection (BRepExtrema) on a {}x{} grid".format(*_DEVIATION_GRID)
+
+
+def _surface_picture(work: _Work):
+    from . import pictures
+
+    surface = work.part.surface
+    (u0, u1), (v0, v1) = surface.domain
+    us, vs = np.linspace(u0, u1, _PICTURE_GRID[0]), np.linspace(v0, v1, _PICTURE_GRID[1])
+    derivatives = surface.grid_derivatives(us, vs)
+    n = np.cross(derivatives.Qu, derivatives.Qv)
+    norm = np.linalg.norm(n, axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        n = np.where(norm > 0, n / np.where(norm > 0, norm, 1.0), np.nan)
+    return pictures.render_surface(surface.grid(us, vs), n, work.part.color), None
+
+
+def _deviation_picture(work: _Work):
+    from . import pictures
+
+    if work.built is None or work.report is None:
+        raise ValueError("no B-rep to compare with")
+    us, vs, dist, source = _check_distances(work)
+    data = pictures.render_deviation(us, vs, dist, param_names=tuple(work.part.surface.param_names),
+                                     bound=_float(work.report.tolerance), unit="mm")
+    return data, source
+
+
+def _cell_centres(surface, cells: tuple[int, int]):
+    """(us, vs) at the centres of a grid of cells: the poles and seams on the domain's edges are left
+    out, where the normal and so the Table 6-2 class are undefined."""
+    (u0, u1), (v0, v1) = surface.domain
+    return (u0 + (np.arange(cells[0]) + 0.5) * (u1 - u0) / cells[0],
+            v0 + (np.arange(cells[1]) + 0.5) * (v1 - v0) / cells[1])
+
+
+def _type_picture(work: _Work):
+    from . import pictures
+
+    surface = work.part.surface
+    us, vs = _cell_centres(surface, _TYPE_GRID)
+    uu, vv = np.meshgrid(us, vs, indexing="ij")
+    return pictures.render_types(us, vs, _classify(surface, uu, vv), param_names=tuple(surface.param_names)), None
+
+
+#: the three report pictures, in the order they are drawn: kind -> (work -> (PNG bytes, source or None))
+_PICTURES = {"surface": _surface_picture, "deviation": _deviation_picture, "types": _type_picture}
+
+
+def _pictures_stage(work: _Work, folder: Path) -> None:
+    """Draw the three PNGs of a part; a picture that cannot be drawn says why instead."""
+    from . import pictures
+
+    record = work.record
+    started = time.perf_counter()
+    folder.mkdir(parents=True, exist_ok=True)
+    for kind, draw in _PICTURES.items():
+        try:
+            data, source = draw(work)
+            if source is not None:
+                record.picture_sources[kind] = source
         except Exception as exc:  # noqa: BLE001 - a picture must not sink the part; say why instead
-            problems.append(f"{kind} picture: {_one_line(exc)}")
-            data = P.render_message(f"no {kind} picture:\n{_one_line(exc)[:120]}")
-        path = folder / f"{part.name}-{kind}.png"
+            record.picture_problems.append(f"{kind} picture: {one_line(exc)}")
+            data = pictures.render_message(f"no {kind} picture:\n{one_line(exc)[:120]}")
+        path = folder / f"{work.part.name}-{kind}.png"
         _write_bytes(path, data)
-        written[kind] = path
-
-    def surface_picture():
-        us, vs = np.linspace(u0, u1, _PICTURE_GRID[0]), np.linspace(v0, v1, _PICTURE_GRID[1])
-        pts = surface.grid(us, vs)
-        d = surface.grid_derivatives(us, vs)
-        n = np.cross(d.Qu, d.Qv)
-        norm = np.linalg.norm(n, axis=-1, keepdims=True)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            n = np.where(norm > 0, n / np.where(norm > 0, norm, 1.0), np.nan)
-        return P.render_surface(pts, n, part.color)
-
-    def deviation_picture():
-        if built is None or report is None:
-            raise ValueError("no B-rep to compare with")
-        us, vs, dist, source = _sample_distances(report, built, surface, independent)
-        sources["deviation"] = source
-        bound = _float(getattr(report, "tolerance", None))  # the check's distance bound
-        return P.render_deviation(us, vs, dist, param_names=names, bound=bound, unit=unit)
-
-    def type_picture():
-        # Cell centres: the poles and seams on the domain's edges are left out, where the
-        # normal and so the Table 6-2 class are undefined.
-        nu, nv = _TYPE_GRID
-        us = u0 + (np.arange(nu) + 0.5) * (u1 - u0) / nu
-        vs = v0 + (np.arange(nv) + 0.5) * (v1 - v0) / nv
-        uu, vv = np.meshgrid(us, vs, indexing="ij")
-        return P.render_types(us, vs, _classify(surface, uu, vv), param_names=names)
-
-    draw("surface", surface_picture)
-    draw("deviation", deviation_picture)
-    draw("types", type_picture)
-    return written, problems, sources
+        record.pictures[kind] = str(path)
+    record.timings["pictures"] = time.perf_counter() - started
 
 
 def _surface_types(part: Part) -> dict:
     """Share of each Table 6-2 class over a coarse grid of cell centres (for the JSON report)."""
-    (u0, u1), (v0, v1) = part.surface.domain
-    n = 16
-    us = u0 + (np.arange(n) + 0.5) * (u1 - u0) / n
-    vs = v0 + (np.arange(n) + 0.5) * (v1 - v0) / n
+    us, vs = _cell_centres(part.surface, (_TYPE_SHARE_CELLS, _TYPE_SHARE_CELLS))
     uu, vv = np.meshgrid(us, vs, indexing="ij")
     kinds = np.asarray(_classify(part.surface, uu, vv))
     values, counts = np.unique(kinds, return_counts=True)
     return {str(k): float(c) / kinds.size for k, c in zip(values, counts)}
 
 
+def _surface_types_stage(work: _Work) -> None:
+    try:
+        work.record.surface_types = _surface_types(work.part)
+    except Exception as exc:  # noqa: BLE001 - the share table is informative only
+        work.record.surface_types = {"error": one_line(exc)}
+
+
+# ---------------------------------------------------------------------------
+# one part
+# ---------------------------------------------------------------------------
+def _formats(formats) -> tuple[str, ...]:
+    if isinstance(formats, str):
+        formats = [f for f in formats.split(",") if f.strip()]
+    out = []
+    for f in formats:
+        f = str(f).strip().lower()
+        if f not in FORMATS:
+            raise ValueError(f"formats: expected entries of {', '.join(FORMATS)}, got {f!r}")
+        if f not in out:
+            out.append(f)
+    return tuple(sorted(out, key=FORMATS.index))
+
+
+def _unit(unit) -> str:
+    if unit not in UNITS:
+        raise ValueError(f"unit: expected one of {', '.join(UNITS)}, got {unit!r}")
+    return unit
+
+
+def _grid(part: Part, cap) -> tuple[int, int]:
+    """The cross-check grid: the part's own, capped by ``cap`` where that is smaller."""
+    return tuple(part.samples) if cap is None else tuple(min(a, b) for a, b in zip(part.samples, cap))
+
+
 def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str = "mm",
-                 pictures: bool = True, samples=None, script=None) -> dict:
-    """Build, cross-check and export one part; returns its JSON-ready record.
+                 pictures: bool = True, samples=None, script=None) -> PartRecord:
+    """Build, cross-check and export one part; returns its record.
 
     Parameters
     ----------
@@ -375,16 +454,11 @@ def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str 
 
     Returns
     -------
-    dict
-        ``name, script, description, equations, status ("passed" / "flagged" / "failed"),
-        reason, problems, flag, unexpected_pass, book, max_distance, rms_distance,
-        max_normal_angle, max_curvature_error, area_analytic, area_brep, volume_analytic,
-        volume_brep, size, distance_bound, valid, passed, check_reasons, independent, kind, exact,
-        notes, files, exports, step, pictures, surface_types, timings`` (seconds per stage).
-        ``passed`` is the cross-check's verdict; ``status`` also weighs the book values, the
-        independent projection (``independent``: max distance to the B-rep faces on a 16 x 16
+    PartRecord
+        What every stage found; ``status`` (passed / flagged / failed) weighs the book values, the
+        cross-check, the independent projection (max distance to the B-rep faces on a 16 x 16
         grid of its own, which fails the part when over the check's distance bound) and the
-        export. Paths are absolute; the report makes them relative to itself.
+        export. ``to_dict()`` is its entry of report.json.
     """
     if not isinstance(part, Part):
         raise ValueError(f"part: expected a parasurf.Part, got {type(part).__name__}")
@@ -393,187 +467,21 @@ def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str 
     outdir = None if outdir is None else Path(outdir)
     if outdir is not None:
         outdir.mkdir(parents=True, exist_ok=True)
-    t_start = time.perf_counter()
-    timings: dict[str, float] = {}
-    rec: dict = {
-        "name": part.name,
-        "script": None if script is None else str(script),
-        "description": part.description,
-        "equations": list(part.equations),
-        "param_names": list(getattr(part.surface, "param_names", ("u", "v"))),
-        "domain": [[float(a) for a in iv] for iv in part.surface.domain],
-        "surface": type(part.surface).__name__,
-        "flag": part.flag,
-        "unit": "mm",
-        "step_unit": unit,
-        "kind": None, "exact": None, "tolerance": None, "notes": [],
-        "samples": None,
-        "max_distance": None, "rms_distance": None, "max_normal_angle": None, "max_curvature_error": None,
-        "area_analytic": None, "area_brep": None, "volume_analytic": None, "volume_brep": None,
-        "size": None, "distance_bound": None, "independent": None, "valid": None, "passed": None, "check_reasons": [],
-        "book": [], "surface_types": {}, "files": {}, "exports": {}, "step": None, "pictures": {},
-    }
-    problems: list[str] = []
-    built = report = independent = None
-
-    stage = "book values"
-    try:
-        t = time.perf_counter()
-        rec["book"] = book_values(part)
-        for row in rec["book"]:
-            if not row["agrees"]:
-                problems.append(f"book value {row['label']}: computed {_fmt_point(row['computed'])} "
-                                f"differs from expected {_fmt_point(row['expected'])}")
-        timings["book"] = time.perf_counter() - t
-
-        stage = "build"
-        t = time.perf_counter()
-        built = _build(part)
-        timings["build"] = time.perf_counter() - t
-        rec["kind"] = getattr(built, "kind", None)
-        rec["exact"] = getattr(built, "exact", None)
-        rec["tolerance"] = _float(getattr(built, "tolerance", None))
-        rec["notes"] = [str(n) for n in (getattr(built, "notes", None) or ())]
-
-        stage = "check"
-        t = time.perf_counter()
-        n = tuple(part.samples) if samples is None else tuple(min(a, b) for a, b in zip(part.samples, samples))
-        report = _check(part, built, n)
-        timings["check"] = time.perf_counter() - t
-        rec["samples"] = list(n)
-        rec["distance_bound"] = _float(getattr(report, "tolerance", None))
-        for key in ("max_distance", "rms_distance", "max_normal_angle", "max_curvature_error",
-                    "area_analytic", "area_brep", "volume_analytic", "volume_brep", "size"):
-            rec[key] = _float(getattr(report, key, None))
-        rec["valid"] = bool(getattr(report, "valid", False))
-        rec["passed"] = bool(getattr(report, "passed", False))
-        rec["check_reasons"] = [str(r) for r in (getattr(report, "reasons", None) or ())]
-        if not rec["passed"]:
-            problems.extend(rec["check_reasons"] or ["the cross-check failed"])
-
-        # A second opinion on a grid of its own: an approximated B-rep fitted through the
-        # check's very sample points would otherwise look exact there (seen on sweeps).
-        stage = "independent projection"
-        t = time.perf_counter()
-        independent = _project_distances(built, part.surface, _DEVIATION_GRID)
-        timings["independent"] = time.perf_counter() - t
-        rec["independent"] = _independent_summary(independent, part.surface)
-        worst, bound = rec["independent"]["max_distance"], rec["distance_bound"]
-        if worst is not None and bound is not None and worst > bound:
-            at = ", ".join(f"{x:.6g}" for x in rec["independent"]["at"])
-            problems.append(f"independent projection ({rec['independent']['method']}): max distance "
-                            f"{worst:.3g} at ({at}) exceeds the bound {bound:.3g}")
-        if rec["independent"]["unmeasured"]:
-            problems.append(f"independent projection: {rec['independent']['unmeasured']} sample(s) "
-                            f"could not be measured")
-    except KeyboardInterrupt:
-        raise
-    except Exception as exc:  # noqa: BLE001 - one part's failure is recorded, the run goes on
-        problems.append(f"{stage}: {_one_line(exc)}")
-
-    # Status: a flagged part is expected not to pass; failing is then what it should do.
-    if not problems:
-        status, reason = "passed", ""
-        rec["unexpected_pass"] = part.flag is not None
-        if part.flag is not None:
-            reason = f"flagged ({part.flag}) but passed"
-    elif part.flag is not None:
-        status, reason = "flagged", part.flag
-        rec["unexpected_pass"] = False
-    else:
-        status, reason = "failed", "; ".join(problems)
-        rec["unexpected_pass"] = False
-    rec["status"], rec["reason"], rec["problems"] = status, reason, problems
-
+    started = time.perf_counter()
+    work = _Work(part, _start_record(part, script, unit), _grid(part, samples))
+    _run_stages(work)
     if outdir is not None:
-        if built is not None and status != "failed" and formats:
-            t = time.perf_counter()
-            for fmt in formats:
-                path = outdir / _file_name(part.name, fmt)
-                try:
-                    written = _export(fmt, part, built, path, unit)
-                except KeyboardInterrupt:
-                    raise
-                except Exception as exc:  # noqa: BLE001
-                    problems.append(f"export {fmt}: {_one_line(exc)}")
-                    rec["status"] = "flagged" if part.flag is not None else "failed"
-                    rec["reason"] = part.flag if part.flag is not None else "; ".join(problems)
-                    rec["unexpected_pass"] = False
-                    break
-                rec["files"][fmt] = str(path)
-                to_dict = getattr(written, "to_dict", None)
-                if callable(to_dict):
-                    rec["exports"][fmt] = _export_summary(to_dict())
-            timings["export"] = time.perf_counter() - t
-        if rec["status"] == "failed":
-            # A file that exists is one that checked out: drop what this part wrote before
-            # it failed, and any file of the same name left by an earlier run.
-            for fmt in FORMATS:
-                with contextlib.suppress(FileNotFoundError):
-                    (outdir / _file_name(part.name, fmt)).unlink()
-            rec["files"] = {}
-            rec["exports"] = {}
-        rec["step"] = rec["files"].get("step")
+        _export_stage(work, outdir, formats, unit)
         if pictures:
-            t = time.perf_counter()
-            written, trouble, sources = _pictures(part, built, report, independent, outdir / "pictures", "mm")
-            rec["pictures"] = {k: str(v) for k, v in written.items()}
-            rec["picture_sources"] = sources
-            rec["picture_problems"] = trouble
-            timings["pictures"] = time.perf_counter() - t
-    try:
-        rec["surface_types"] = _surface_types(part)
-    except Exception as exc:  # noqa: BLE001 - the share table is informative only
-        rec["surface_types"] = {"error": _one_line(exc)}
-    timings["total"] = time.perf_counter() - t_start
-    rec["timings"] = timings
-    return rec
+            _pictures_stage(work, outdir / "pictures")
+    _surface_types_stage(work)
+    work.record.timings["total"] = time.perf_counter() - started
+    return work.record
 
 
-def _export_summary(d: dict) -> dict:
-    """What the report keeps of an export report: size, unit, and the re-read comparison."""
-    keep = ("unit", "schema", "bytes", "verified", "validation_properties", "split_closed", "pcurves", "notes",
-            "triangles", "deflection")
-    out = {k: d[k] for k in keep if k in d}
-    items = d.get("items") or []
-    if items:
-        out["items"] = [{k: it.get(k) for k in ("name", "n_solids", "n_faces", "volume", "area", "reimport")}
-                        for it in items]
-    return out
-
-
-def _file_name(name: str, fmt: str) -> str:
-    return f"{name}.{'glb' if fmt == 'gltf' else fmt}"
-
-
-def _fmt_point(p) -> str:
-    return "(" + ", ".join(f"{x:.6g}" for x in p) + ")"
-
-
-def _formats(formats) -> tuple[str, ...]:
-    if isinstance(formats, str):
-        formats = [f for f in formats.split(",") if f.strip()]
-    out = []
-    for f in formats:
-        f = str(f).strip().lower()
-        if f not in FORMATS:
-            raise ValueError(f"formats: expected entries of {', '.join(FORMATS)}, got {f!r}")
-        if f not in out:
-            out.append(f)
-    return tuple(sorted(out, key=FORMATS.index))
-
-
-def _unit(unit) -> str:
-    if unit not in UNITS:
-        raise ValueError(f"unit: expected one of {', '.join(UNITS)}, got {unit!r}")
-    return unit
-
-
-def _write_bytes(path: Path, data: bytes) -> None:
-    """Write whole or not at all (see :mod:`parasurf._atomic`)."""
-    _atomic.write_bytes(path, data)
-
-
+# ---------------------------------------------------------------------------
+# many parts
+# ---------------------------------------------------------------------------
 def _prepare_outdir(outdir: Path) -> None:
     """Create ``outdir`` and prove it writable, or raise a one-line UserError."""
     if outdir.exists() and not outdir.is_dir():
@@ -587,9 +495,6 @@ def _prepare_outdir(outdir: Path) -> None:
         raise UserError(f"{outdir}: cannot write the output folder ({exc.strerror or exc})") from None
 
 
-# ---------------------------------------------------------------------------
-# many parts
-# ---------------------------------------------------------------------------
 class Progress:
     """A one-line progress bar on a stream (stderr): counts, current part, elapsed time.
 
@@ -621,9 +526,9 @@ class Progress:
     def begin(self, name: str) -> None:
         self._draw(name)
 
-    def advance(self, name: str, status: str) -> None:
+    def advance(self, name: str, status: Status) -> None:
         self.done += 1
-        self.failed += status == "failed"
+        self.failed += status == Status.FAILED
         self._draw(name)
 
     def close(self) -> None:
@@ -633,16 +538,22 @@ class Progress:
             self.stream.flush()
 
 
-def collect(paths) -> list[tuple[Path, Part]]:
-    """Load every part script in ``paths``; (script, part) pairs with names unique over all."""
-    pairs, seen = [], {}
-    for path in paths:
-        for part in load_parts(path):
-            if part.name in seen:
-                raise UserError(f"{path}: part name {part.name!r} is also used in {seen[part.name]}")
-            seen[part.name] = path
-            pairs.append((Path(path), part))
-    return pairs
+def _process_all(pairs, outdir, bar: Progress, **options) -> list[PartRecord]:
+    records = []
+    try:
+        for script, part in pairs:
+            bar.begin(part.name)
+            try:
+                record = process_part(part, outdir, script=script, **options)
+            except OSError as exc:
+                # Exports failing are the part's; this is the folder itself (pictures) failing.
+                raise UserError(f"{outdir}: cannot write ({exc.strerror or exc}"
+                                f"{', ' + exc.filename if getattr(exc, 'filename', None) else ''})") from None
+            records.append(record)
+            bar.advance(part.name, record.status)
+    finally:
+        bar.close()
+    return records
 
 
 def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progress=None,
@@ -666,7 +577,7 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     Returns
     -------
     dict
-        The report (see :func:`parasurf.report.build_report`); also written to
+        The report (see :func:`parasurf.app.report_json.build_report`); also written to
         ``outdir/report.json`` and ``outdir/report.html`` when ``outdir`` is given.
 
     Raises
@@ -674,7 +585,7 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     UserError
         A script cannot be loaded, two parts share a name, or ``outdir`` cannot be written.
     """
-    from . import report as _report
+    from . import report_html, report_json
 
     formats = _formats(formats)
     _unit(unit)
@@ -685,28 +596,14 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     if outdir is not None:
         _prepare_outdir(outdir)
     started = time.time()
-    bar = Progress(len(pairs), stream=stream, enabled=progress)
-    records = []
-    try:
-        for script, part in pairs:
-            bar.begin(part.name)
-            try:
-                rec = process_part(part, outdir, formats=formats, unit=unit, pictures=pictures,
-                                   samples=samples, script=script)
-            except OSError as exc:
-                # Exports failing are the part's; this is the folder itself (pictures) failing.
-                raise UserError(f"{outdir}: cannot write ({exc.strerror or exc}"
-                                f"{', ' + exc.filename if getattr(exc, 'filename', None) else ''})") from None
-            records.append(rec)
-            bar.advance(part.name, rec["status"])
-    finally:
-        bar.close()
-    rep = _report.build_report(records, outdir=outdir, started=started, command=command,
-                               scripts=[str(p) for p in paths], formats=formats, unit=unit)
+    records = _process_all(pairs, outdir, Progress(len(pairs), stream=stream, enabled=progress),
+                           formats=formats, unit=unit, pictures=pictures, samples=samples)
+    report = report_json.build_report([r.to_dict() for r in records], outdir=outdir, started=started,
+                                      command=command, scripts=[str(p) for p in paths], formats=formats, unit=unit)
     if outdir is not None:
         try:
-            _report.write_json(rep, outdir / "report.json")
-            _report.write_html(rep, outdir / "report.html", pictures_root=outdir)
+            report_json.write_json(report, outdir / "report.json")
+            report_html.write_html(report, outdir / "report.html", pictures_root=outdir)
         except OSError as exc:
             raise UserError(f"{outdir}: cannot write the report ({exc.strerror or exc})") from None
-    return rep
+    return report
