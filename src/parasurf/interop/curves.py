@@ -1,0 +1,306 @@
+"""Analytic curves as a CAD user hands them to build123d or CadQuery, and how far that is from exact.
+
+A user drawing the chapter's constructions passes lines, polylines, circular and elliptic arcs
+and Bézier curves exactly (both libraries have them); any other curve (a multi-span B-spline
+such as the mug's profile, a hyperbola, the Ex. 6-6 path) goes in as an interpolating spline
+through ``n_points`` points of the exact curve, uniformly spaced in its parameter. A
+:class:`CurveInput` records which, with the points handed over, so the operation's call can be
+written out and its error budget derived; :func:`deviation` measures the library edge against
+the exact curve (distance and tangent angle, per point by OpenCascade projection).
+"""
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from OCP.BRepAdaptor import BRepAdaptor_Curve
+from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
+from OCP.gp import gp_Pnt, gp_Vec
+
+from ..analytic import curves as analytic_curves
+from ..analytic import splines as analytic_splines
+from ..analytic.base import Curve, TransformedCurve
+from ..analytic.transforms import apply_points, apply_vectors, is_rigid
+from ..kernel import topo
+
+__all__ = ["Conic", "CurveInput", "curve_input", "deviation", "Deviation", "DEFAULT_POINTS"]
+
+#: points of the exact curve a spline input interpolates, unless the caller says otherwise
+DEFAULT_POINTS = 41
+#: sample points per interpolation interval (or per edge) when measuring an input's deviation
+_SAMPLES_PER_SPAN = 8
+
+
+@dataclass(frozen=True)
+class Conic:
+    """A circular (``a == b``) or elliptic arc: centre + a cos t x + b sin t (normal x x), t in [t0, t1]."""
+
+    center: tuple
+    x_dir: tuple
+    normal: tuple
+    a: float
+    b: float
+    t0: float
+    t1: float
+
+    @property
+    def is_circle(self) -> bool:
+        return abs(self.a - self.b) <= 1e-15 * max(self.a, self.b)
+
+    def moved(self, matrix) -> Conic:
+        """The arc moved by a rigid 4x4 matrix (row-vector convention): same radii and angles."""
+        c = apply_points(np.asarray(self.center), matrix)
+        x = apply_vectors(np.asarray(self.x_dir), matrix)
+        n = apply_vectors(np.asarray(self.normal), matrix)
+        return Conic(tuple(map(float, c)), tuple(map(float, x)), tuple(map(float, n)), self.a, self.b,
+                     self.t0, self.t1)
+
+
+@dataclass(frozen=True)
+class CurveInput:
+    """One curve as handed to a CAD library.
+
+    Attributes
+    ----------
+    kind : {"segment", "polyline", "conic", "bezier", "spline"}
+        What the user passes: a line, a polyline, an arc (:class:`Conic`), a Bézier curve
+        (its control points), or an interpolating spline through points of the exact curve.
+    curve : Curve
+        The exact analytic curve it stands for.
+    points : (n, 3) ndarray
+        The two ends, the vertices, the Bézier poles or the interpolation points.
+    closed : bool
+        A closed polyline, or a periodic spline (the exact curve closes up).
+    conic : Conic or None
+    n_points : int or None
+        N for a spline (the interpolation points, the closing one counted), None when exact.
+    """
+
+    kind: str
+    curve: Curve
+    points: np.ndarray = field(repr=False)
+    closed: bool = False
+    conic: Conic | None = None
+    n_points: int | None = None
+
+    @property
+    def exact(self) -> bool:
+        """True when the library curve is the analytic curve itself (no interpolation)."""
+        return self.kind != "spline"
+
+    def describe(self) -> str:
+        if self.kind == "spline":
+            return f"spline through {self.n_points} points of the exact curve"
+        return {"segment": "line", "polyline": "polyline", "bezier": "Bezier curve"}.get(
+            self.kind, "circular arc" if self.conic is not None and self.conic.is_circle else "elliptic arc") + \
+            " (exact)"
+
+    def moved(self, matrix) -> CurveInput | None:
+        """This input moved by an affine matrix, when it stays exact (None otherwise)."""
+        if self.kind in ("segment", "polyline", "bezier"):
+            return CurveInput(self.kind, self.curve, apply_points(self.points, matrix), self.closed)
+        if self.kind == "conic" and is_rigid(matrix):
+            return CurveInput("conic", self.curve, apply_points(self.points, matrix), conic=self.conic.moved(matrix))
+        return None
+
+
+def _closes(curve: Curve) -> bool:
+    lo, hi = curve.domain
+    ends = curve.evaluate(np.array([lo, hi]))
+    size = float(np.ptp(curve.evaluate(np.linspace(lo, hi, 33)), axis=0).max())
+    return bool(np.linalg.norm(ends[1] - ends[0]) <= 1e-9 * max(size, 1e-300))
+
+
+def spline_input(curve: Curve, n_points: int = DEFAULT_POINTS) -> CurveInput:
+    """``n_points`` points of the exact curve at uniform parameter steps, ends included.
+
+    A curve that closes up is handed over as a periodic spline through the first
+    ``n_points - 1`` points (the last one is the first again).
+    """
+    lo, hi = curve.domain
+    pts = curve.evaluate(np.linspace(lo, hi, n_points))
+    closed = _closes(curve)
+    return CurveInput("spline", curve, pts[:-1] if closed else pts, closed, None, n_points)
+
+
+@functools.singledispatch
+def _exact_input(curve: Curve) -> CurveInput | None:
+    """The exact input of a curve type both libraries have, else None (registry by curve type)."""
+    return None
+
+
+@_exact_input.register
+def _(curve: analytic_curves.Line) -> CurveInput:
+    return CurveInput("segment", curve, np.stack([curve.p1, curve.p2]))
+
+
+@_exact_input.register
+def _(curve: analytic_curves.Polyline) -> CurveInput:
+    return CurveInput("polyline", curve, np.asarray(curve.points, dtype=float), bool(curve.closed))
+
+
+@_exact_input.register
+def _(curve: analytic_curves.Ellipse) -> CurveInput:
+    c = tuple(map(float, curve.center))
+    conic = Conic(c, (1.0, 0.0, 0.0), (0.0, 0.0, 1.0), curve.a, curve.b, *map(float, curve.t_range))
+    return CurveInput("conic", curve, curve.evaluate(np.array(curve.t_range)), conic=conic)
+
+
+@_exact_input.register
+def _(curve: analytic_curves.Parabola) -> CurveInput:
+    # [a t^2, 2 a t, 0] is a quadratic polynomial in t: its exact quadratic Bézier form (Eq. 4-9)
+    t0, t1, a = curve.t_min, curve.t_max, curve.a
+    p0 = np.array([a * t0 * t0, 2 * a * t0, 0.0])
+    d0 = np.array([2 * a * t0, 2 * a, 0.0])
+    p2 = np.array([a * t1 * t1, 2 * a * t1, 0.0])
+    return CurveInput("bezier", curve, np.stack([p0, p0 + 0.5 * (t1 - t0) * d0, p2]))
+
+
+def _bezier_points_input(curve) -> CurveInput:
+    return CurveInput("bezier", curve, np.asarray(curve.bezier_points(), dtype=float))
+
+
+_exact_input.register(analytic_curves.HermiteCubic, _bezier_points_input)
+_exact_input.register(analytic_curves.ParabolicBlend, _bezier_points_input)
+
+
+@_exact_input.register
+def _(curve: analytic_splines.BezierCurve) -> CurveInput:
+    return CurveInput("bezier", curve, np.asarray(curve.points, dtype=float))
+
+
+@_exact_input.register
+def _(curve: TransformedCurve) -> CurveInput | None:
+    base = _exact_input(curve.base)
+    if base is None:
+        return None
+    moved = base.moved(curve.matrix)
+    return None if moved is None else CurveInput(moved.kind, curve, moved.points, moved.closed, moved.conic)
+
+
+def curve_input(curve: Curve, n_points: int = DEFAULT_POINTS) -> CurveInput:
+    """How a user hands ``curve`` to a CAD library: exact where both libraries have the curve, else a spline.
+
+    Parameters
+    ----------
+    curve : Curve
+    n_points : int
+        Interpolation points of a spline input (>= 2).
+
+    Returns
+    -------
+    CurveInput
+    """
+    if not isinstance(curve, Curve):
+        raise ValueError(f"curve: expected a parasurf Curve, got {type(curve).__name__}")
+    if int(n_points) < 2:
+        raise ValueError(f"n_points: expected at least 2 interpolation points, got {n_points}")
+    exact = _exact_input(curve)
+    return exact if exact is not None else spline_input(curve, int(n_points))
+
+
+@dataclass(frozen=True)
+class Deviation:
+    """How far a library edge chain is from the exact curve.
+
+    Attributes
+    ----------
+    distance : float
+        Largest distance from a sample of the exact curve to the nearest library edge.
+    angle : float
+        Largest angle (radians) between the exact tangent and the edge tangent at that foot.
+    samples : int
+    """
+
+    distance: float
+    angle: float
+    samples: int
+
+
+def _foot(curves: list, p: np.ndarray) -> tuple[float, np.ndarray | None]:
+    """(distance, unit tangent at the foot) of ``p`` on the nearest of the adaptor curves."""
+    best, tangent = np.inf, None
+    pnt = gp_Pnt(*map(float, p))
+    for adaptor, geom, first, last in curves:
+        proj = GeomAPI_ProjectPointOnCurve(pnt, geom, first, last)
+        cands = [(proj.LowerDistance(), proj.LowerDistanceParameter())] if proj.NbPoints() else []
+        cands += [(pnt.Distance(adaptor.Value(u)), u) for u in (first, last)]
+        d, u = min(cands)
+        if d < best:
+            pt, vec = gp_Pnt(), gp_Vec()
+            adaptor.D1(u, pt, vec)
+            v = np.array([vec.X(), vec.Y(), vec.Z()])
+            best, tangent = d, v / np.linalg.norm(v) if np.linalg.norm(v) > 0 else None
+    return float(best), tangent
+
+
+def _adaptors(shape) -> list:
+    from OCP.BRep import BRep_Tool
+    out = []
+    for edge in topo.edges(topo.to_topods(shape), unique=True):
+        adaptor = BRepAdaptor_Curve(edge)
+        geom = BRep_Tool.Curve_s(edge, 0.0, 0.0)     # with the edge's location applied
+        if geom is not None:
+            out.append((adaptor, geom, adaptor.FirstParameter(), adaptor.LastParameter()))
+    return out
+
+
+def deviation(spec: CurveInput, shape: Any, spans: int | None = None) -> Deviation:
+    """Measure the library edges ``shape`` (an edge, wire or anything holding them) against ``spec.curve``.
+
+    The exact curve is sampled at ``_SAMPLES_PER_SPAN`` points per interpolation interval
+    (or per vertex span), off the interpolation nodes (where a spline is exact by
+    construction); each sample is projected onto every edge (``GeomAPI_ProjectPointOnCurve``).
+    """
+    curve = spec.curve
+    lo, hi = curve.domain
+    n = spans if spans is not None else max(len(spec.points), 2)
+    m = _SAMPLES_PER_SPAN * n
+    t = lo + (hi - lo) * (np.arange(m) + 0.5) / m
+    pts, tan = curve.evaluate(t), curve.derivative(t, 1)
+    curves = _adaptors(shape)
+    worst_d, worst_a = 0.0, 0.0
+    for p, d in zip(pts, tan):
+        dist, tk = _foot(curves, p)
+        worst_d = max(worst_d, dist)
+        norm = np.linalg.norm(d)
+        if tk is not None and norm > 0:
+            c = abs(float(np.dot(d / norm, tk)))
+            worst_a = max(worst_a, float(np.arctan2(np.linalg.norm(np.cross(d / norm, tk)), c)))
+    return Deviation(worst_d, worst_a, int(m))
+
+
+def trajectory(point: np.ndarray, transform: Callable, s_range: tuple[float, float]) -> Curve:
+    """The path traced by ``point`` under a sweep's transformations, ``[point 1] @ T(s)`` (Eq. 6-16)."""
+    return _Trajectory(np.asarray(point, dtype=float), transform, s_range)
+
+
+class _Trajectory(Curve):
+    """C(s) = [c 1] [T(s)]; derivatives by 5-point differences (only tangents are needed from it)."""
+
+    max_derivative = 1
+
+    def __init__(self, point, transform, s_range):
+        self._c = point
+        self._T = transform
+        self._domain = (float(s_range[0]), float(s_range[1]))
+
+    @property
+    def domain(self):
+        return self._domain
+
+    def _evaluate(self, s):
+        m = np.asarray(self._T(np.asarray(s, dtype=float)), dtype=float)
+        return np.einsum("i,...ij->...j", self._c, m[..., :3, :3]) + m[..., 3, :3]
+
+    def _derivative(self, s, n):
+        lo, hi = self._domain
+        h = 1e-4 * (hi - lo)
+        c = np.clip(s, lo + 2 * h, hi - 2 * h)
+        f = [self._evaluate(c + k * h) for k in (-2, -1, 1, 2)]
+        d1 = (f[0] - 8 * f[1] + 8 * f[2] - f[3]) / (12 * h)
+        d2 = (-f[0] + 16 * f[1] - 30 * self._evaluate(c) + 16 * f[2] - f[3]) / (12 * h * h)
+        return d1 + d2 * (s - c)[..., None]
