@@ -30,7 +30,7 @@ from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
 from OCP.GeomAdaptor import GeomAdaptor_Curve, GeomAdaptor_Surface
 from OCP.GeomConvert import GeomConvert
 
-from ..analytic import basis
+from ..analytic import basis, quadrature
 from . import convert, topo
 from .project import box_distance, project  # noqa: F401  # moved to kernel/project.py
 
@@ -554,9 +554,6 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     """
     if fg._integrals is not None:
         return fg._integrals
-    from ..analytic.quadrature import graded_breaks as _graded_breaks
-    from ..analytic.quadrature import refine as _refine
-    from ..analytic.quadrature import rule as _rule
     umin, umax, vmin, vmax = (float(x) for x in fg.bounds)
     bu, bv = face_breaks(fg)
 
@@ -564,15 +561,15 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
         _, su, sv = fg.evaluate(uu.ravel(), vv.ravel(), 1)
         return np.linalg.norm(np.cross(su, sv), axis=-1).reshape(uu.shape)
 
-    gu, gv = _graded_breaks(normal_length, (umin, umax), (vmin, vmax))
+    gu, gv = quadrature.graded_breaks(normal_length, (umin, umax), (vmin, vmax))
     eu, ev = 1e-12 * max(1.0, abs(umin), abs(umax)), 1e-12 * max(1.0, abs(vmin), abs(vmax))
     bu = sorted({x for x in bu + gu if umin + eu < x < umax - eu})
     bv = sorted({x for x in bv + gv if vmin + ev < x < vmax - ev})
     centre = 0.5 * (fg.box[0] + fg.box[1])     # for conditioning; shifted back below
 
     def est(pu, pv):
-        us, wu = _rule(umin, umax, bu, pu)
-        vs, wv = _rule(vmin, vmax, bv, pv)
+        us, wu = quadrature.rule(umin, umax, bu, pu)
+        vs, wv = quadrature.rule(vmin, vmax, bv, pv)
         out, vec = np.zeros(3), np.zeros(3)
         step = max(1, (1 << 17) // vs.size)      # rows per block: memory stays bounded
         for i in range(0, us.size, step):
@@ -587,10 +584,11 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
         return out, vec
 
     start = (1 if len(bu) >= 3 else 2, 1 if len(bv) >= 3 else 2)
-    (cur, vec), ok = _refine(est, start, (len(bu) + 1, len(bv) + 1),
-                             lambda old, new: (abs(new[0][0] - old[0][0]) <= converged * abs(new[0][0])
-                                               and abs(new[0][1] - old[0][1]) <= converged * max(new[0][2], 1e-300)),
-                             max_nodes=max_nodes, max_points=max_points)
+    (cur, vec), ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1),
+                                       lambda old, new: (abs(new[0][0] - old[0][0]) <= converged * abs(new[0][0])
+                                                         and abs(new[0][1] - old[0][1])
+                                                         <= converged * max(new[0][2], 1e-300)),
+                                       max_nodes=max_nodes, max_points=max_points)
     if not ok:
         raise RuntimeError("face quadrature did not converge")
     out = (float(cur[0]), float(cur[1] + centre @ vec), vec)

@@ -22,7 +22,7 @@ from OCP.TopAbs import TopAbs_SOLID
 from ..errors import KernelError, ParasurfError
 from . import topo
 
-__all__ = ["kernel", "done", "checked", "analyzer_ok", "fix", "volume", "KernelError"]
+__all__ = ["kernel", "done", "checked", "analyzer_ok", "fix", "volume"]
 
 
 @contextlib.contextmanager
