@@ -76,9 +76,9 @@ def to_topods(obj: Any, *, strict: bool = True) -> TopoDS_Shape | None:
 
 def to_build123d(shape: TopoDS_Shape):
     """The build123d wrapper (Solid, Shell, Face, Compound, ...) of a ``TopoDS_Shape``."""
-    from build123d import Shape
+    from build123d import Shape  # the wrapper library, only where a wrapper is wanted
 
-    from .guard import kernel
+    from .guard import kernel  # guard imports topo (checked() boxes its result)
     with kernel("build123d Shape.cast"):
         return Shape.cast(shape)
 
@@ -158,7 +158,7 @@ def compound(shapes: list) -> TopoDS_Compound:
 
 def free_edge_count(shape: Any) -> int:
     """Edges bounding only one face (seams, which a face uses twice, and degenerate edges excluded)."""
-    from .guard import kernel
+    from .guard import kernel  # guard imports topo (checked() boxes its result)
     found = TopTools_IndexedDataMapOfShapeListOfShape()
     with kernel("TopExp.MapShapesAndAncestors"):
         TopExp.MapShapesAndAncestors_s(to_topods(shape), TopAbs_EDGE, TopAbs_FACE, found)
