@@ -461,3 +461,50 @@ def test_samples_stagger_off_uniform_fit_nodes():
         grid = np.linspace(0.0, 1.0, nodes)
         gap = np.min(np.abs(t[1:-1, None] - grid[None, :]), axis=1)
         assert gap.min() > 1e-3 / (nodes - 1)
+
+
+# -- the stages' own pieces -------------------------------------------------------------------
+def test_build_that_says_it_self_intersects_is_not_valid():
+    # The decision is the build's field, not a reading of its notes: a sound sphere whose build
+    # says "self-intersecting" fails validity with that reason.
+    import dataclasses
+    b = dataclasses.replace(build(ps.Sphere(1.0)), self_intersecting=True)
+    r = cross_check(ps.Sphere(1.0), b, samples=(8, 8))
+    assert not r.valid and not r.passed
+    assert r.validity["self_intersection"] is True
+    assert any("BrepBuild.self_intersecting" in x for x in r.reasons)
+    assert r.max_distance <= 1e-9 * r.size           # the geometry itself is right
+
+
+def test_bounds_follow_the_tolerances_table():
+    from parasurf.check.bounds import bounds
+    from parasurf.tolerances import Tolerances
+    t = Tolerances()
+    exact = bounds(t, 2.0, True)
+    assert exact.to_dict() == {"distance": 2e-9, "area_rel": 1e-9, "volume_rel": 1e-9, "normal_angle": 1e-6,
+                               "curvature": 1e-6}
+    # recorded fit tolerance 2e-6 on size 2: relative 1e-6; area 10 x, angle 1000 x (module table)
+    fit = bounds(t, 2.0, False, recorded=2e-6)
+    assert fit.to_dict() == pytest.approx({"distance": 2e-6, "area_rel": 1e-5, "volume_rel": 1e-5,
+                                           "normal_angle": 1e-3, "curvature": 0.05})
+    given = bounds(t, 2.0, True, given=1e-4)       # a given bound makes the check approximated
+    assert not given.exact and given.distance == 1e-4
+    strict = bounds(Tolerances(curvature_error=1e-8, angle=1e-7), 2.0, True)
+    assert (strict.curvature, strict.normal_angle) == (1e-8, 1e-7)
+
+
+def test_props_is_one_integrator_with_error_estimates():
+    # Closed forms of a sphere of radius 1.5: area 4 pi r^2, volume 4/3 pi r^3.
+    from build123d import Solid
+    from parasurf.kernel import props
+    shape = Solid.make_sphere(1.5).wrapped
+    p = props.props(shape)
+    area, volume = 4 * math.pi * 1.5 ** 2, 4 / 3 * math.pi * 1.5 ** 3
+    assert abs(p.area - area) <= 1e-12 * area and abs(p.volume - volume) <= 1e-12 * volume
+    assert 0 < p.area_error <= 1e-9 * area and 0 < p.volume_error <= 1e-9 * volume
+    faces = [evaluate.face_geometry(f) for f in evaluate.faces_of(shape)]
+    per_face = [props.face_area(f) for f in faces]
+    assert [f.method for f in per_face] == ["quadrature"]
+    assert sum(f.area for f in per_face) == p.area   # the check's figure is the export's
+    solid = props.solid_volume(props.topo.solids(shape)[0], faces)
+    assert solid.method == "quadrature" and solid.volume == p.volume

@@ -156,7 +156,7 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     with clock("measures"):
         areas = measures.areas(surface, analytic, feet)
     with clock("validity"):
-        valid = validity(target.shape, timeout)
+        valid = validity(target.shape, timeout, target.self_intersecting)
         volumes = measures.volumes(surface, valid, feet)
     outcome = verdict(surface, analytic, feet, limits, normals, areas, volumes, valid)
     return _report(analytic, limits, feet, normals, areas, volumes, valid, outcome, target.kind,

@@ -67,7 +67,7 @@ def bounds(tolerances: Tolerances, size: float, exact: bool, recorded: float | N
     ----------
     tolerances : Tolerances
     size : float
-        Bounding-box diagonal of the analytic samples.
+        The part size, ``Surface.extent()``.
     exact : bool
         Whether the build says it is exact.
     recorded : float, optional

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernel import distance as kernel_distance
-from ..kernel import evaluate
+from ..kernel import project as kernel_project
 from .bounds import Bounds
 from .project import Feet
 from .sample import Samples
@@ -78,11 +78,11 @@ def _switch_edges(samples: Samples, feet: Feet, side: _KernelSide, usable: np.nd
     for k, face in enumerate(feet.faces):
         if bad.size == 0:
             break
-        near = evaluate.box_distance(points[bad], face.box) <= feet.distance[bad] + bounds.distance
+        near = kernel_project.box_distance(points[bad], face.box) <= feet.distance[bad] + bounds.distance
         chosen = bad[(feet.face[bad] != k) & near]
         if chosen.size == 0 or face.evaluate is None:
             continue
-        u, v, _, _, _ = evaluate.project(face, points[chosen], None, samples.size)
+        u, v, _, _, _ = kernel_project.project(face, points[chosen], None, samples.size)
         local = kernel_distance.local_props(face.surface, u, v)
         d = np.linalg.norm(points[chosen] - local.points, axis=-1)
         with np.errstate(invalid="ignore"):

@@ -1,7 +1,7 @@
 """Foot points of the samples on the B-rep: found in bulk, then measured by the kernel.
 
 From every sample point Q(u, v) to the nearest B-rep face. Foot points are found in bulk
-(:mod:`parasurf.kernel.evaluate`: closed form on planes, cylinders, cones, spheres and tori; a
+(:mod:`parasurf.kernel.project` on the face readers of :mod:`parasurf.kernel.evaluate`: closed form on planes, cylinders, cones, spheres and tori; a
 vectorized Newton iteration on the face's own B-spline / Bézier / revolution / extrusion
 geometry, seeded by the build's ``face_param`` when the shape has one face, else by the nearest
 point of a 65 x 65 grid on the face), then **re-evaluated by the kernel**
@@ -31,6 +31,7 @@ import numpy as np
 
 from ..kernel import distance as kernel_distance
 from ..kernel import evaluate, topo
+from ..kernel import project as kernel_project
 from ..tolerances import Tolerances
 from .sample import Samples
 
@@ -125,10 +126,10 @@ def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: floa
     points, size, n = samples.points, samples.size, samples.points.shape[0]
     seeds = _seeds(samples, faces, face_param)
     feet = Feet(faces, np.full(n, -1), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.full(n, np.inf))
-    order = np.argsort([float(np.min(evaluate.box_distance(points, f.box))) for f in faces])
+    order = np.argsort([float(np.min(kernel_project.box_distance(points, f.box))) for f in faces])
     for k in order:
         face = faces[k]
-        candidates = np.nonzero(evaluate.box_distance(points, face.box) <= feet.distance + bound)[0]
+        candidates = np.nonzero(kernel_project.box_distance(points, face.box) <= feet.distance + bound)[0]
         if candidates.size == 0:
             continue
         if face.evaluate is None:
@@ -141,7 +142,7 @@ def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: floa
             d, u, v, clip = _project_per_point(face, points[candidates])
         else:
             seed = None if seeds is None else (seeds[0][candidates], seeds[1][candidates])
-            u, v, d, clip, _ = evaluate.project(face, points[candidates], seed, size)
+            u, v, d, clip, _ = kernel_project.project(face, points[candidates], seed, size)
         nearer = d < feet.distance[candidates]
         index = candidates[nearer]
         feet.distance[index], feet.face[index] = d[nearer], k

@@ -20,7 +20,7 @@ class CheckReport:
         Sample grid over the analytic domain.
     n_points : int
     size : float
-        Bounding-box diagonal of the analytic samples.
+        The part size, ``Surface.extent()`` (bounding-box diagonal of the analytic surface).
     tolerance : float
         The distance bound used (absolute, model units).
     exact : bool

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analytic import _validate, measure
+from ..analytic import _validate
 from ..analytic.base import Surface
 from ..analytic.differential import curvature_from_derivatives
 from ..tolerances import Tolerances
@@ -46,7 +46,7 @@ class Samples:
     creases : (N,) bool ndarray
         On a possible crease (:func:`creases`).
     size : float
-        Bounding-box diagonal of the points.
+        The part size, ``Surface.extent()`` (the one definition every relative bound uses).
     """
 
     us: np.ndarray
@@ -86,19 +86,13 @@ def samples_arg(samples) -> tuple[int, int]:
             _validate.integer("samples[1]", samples[1], minimum=2))
 
 
-def _breakpoints(surface: Surface) -> tuple[list, list]:
-    # Surface.breakpoints() is the analytic layer's coming method; until then the measure's own.
-    method = getattr(type(surface), "breakpoints", None)
-    return method(surface) if method is not None else measure._surface_breaks(surface)
-
-
 def creases(surface: Surface, us: np.ndarray, vs: np.ndarray, tolerances: Tolerances) -> np.ndarray:
     """Samples (flat, n_u * n_v) where the analytic surface may have a crease.
 
-    Those on a breakpoint (polyline vertex, knot) and, in a direction that closes up, on the
-    domain boundary (a closed polygon's first vertex).
+    Those on a breakpoint (``Surface.breakpoints()``: polyline vertices, knots) and, in a
+    direction that closes up, on the domain boundary (a closed polygon's first vertex).
     """
-    bu, bv = _breakpoints(surface)
+    bu, bv = surface.breakpoints()
     (u0, u1), (v0, v1) = surface.domain
     eu, ev = tolerances.crease * max(1.0, u1 - u0), tolerances.crease * max(1.0, v1 - v0)
     cu = np.zeros(us.shape, dtype=bool)
@@ -135,7 +129,7 @@ def sample(surface: Surface, grid: tuple[int, int], tolerances: Tolerances) -> S
         curvature = curvature_from_derivatives(derivatives)
     interior = np.zeros(grid, dtype=bool)
     interior[1:-1, 1:-1] = True
-    size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+    size = surface.extent()
     if not size > 0:
         raise ValueError("surface: all samples coincide; the surface has no size to check against")
     return Samples(us, vs, points, normals, degenerate, np.asarray(curvature.H).ravel(),

@@ -27,6 +27,8 @@ class Subject:
     kind : str
     notes : list of str
         The build's notes; the check appends its own.
+    self_intersecting : bool
+        The build says its input self-intersects (``BrepBuild.self_intersecting``).
     """
 
     shape: Any
@@ -35,6 +37,7 @@ class Subject:
     face_param: Callable | None = None
     kind: str = ""
     notes: list = field(default_factory=list)
+    self_intersecting: bool = False
 
 
 def subject(surface, shape) -> Subject:
@@ -50,5 +53,5 @@ def subject(surface, shape) -> Subject:
     if isinstance(shape, BrepBuild):
         return Subject(topo.to_topods(shape.shape), bool(shape.exact),
                        float(shape.tolerance) if shape.tolerance else None,
-                       shape.face_param, str(shape.kind), list(shape.notes or []))
+                       shape.face_param, str(shape.kind), list(shape.notes or []), bool(shape.self_intersecting))
     return Subject(topo.to_topods(shape))

@@ -34,6 +34,9 @@ class Validity:
         ``VolumePropertiesGK`` of each solid (a quick figure: positive or not).
     reasons : list of str
         One line per failed check.
+    known_self_intersecting : bool
+        The build said its input self-intersects; the shape is then not valid whatever the
+        Boolean check finds.
     """
 
     brepcheck: bool
@@ -42,6 +45,7 @@ class Validity:
     solids: list = field(default_factory=list)
     solid_volumes: list = field(default_factory=list)
     reasons: list = field(default_factory=list)
+    known_self_intersecting: bool = False
 
     @property
     def valid(self) -> bool:
@@ -50,7 +54,9 @@ class Validity:
 
     @property
     def self_intersecting(self) -> bool | None:
-        """True when interference was found, None when the check could not decide."""
+        """True when interference was found or the build says so, None when undecided."""
+        if self.known_self_intersecting:
+            return True
         return None if self.boolean.ok is None else not self.boolean.ok
 
     def to_dict(self) -> dict:
@@ -73,8 +79,12 @@ def _boolean_reason(boolean: kernel_validity.SelfIntersection, timeout: float) -
     return None
 
 
-def validity(shape, timeout: float) -> Validity:
-    """Run every validity check on ``shape``; ``timeout`` limits the self-interference check (s)."""
+def validity(shape, timeout: float, known_self_intersecting: bool = False) -> Validity:
+    """Run every validity check on ``shape``; ``timeout`` limits the self-interference check (s).
+
+    ``known_self_intersecting`` (the build's ``self_intersecting``) makes the shape not valid
+    even where the Boolean check does not find the interference (or cannot decide in time).
+    """
     brepcheck = kernel_validity.analyzer_valid(shape)
     boolean = kernel_validity.self_intersection(shape, timeout)
     finite = kernel_validity.bbox_finite(shape)
@@ -82,8 +92,10 @@ def validity(shape, timeout: float) -> Validity:
     volumes = [props.volume_gk(solid) for solid in solids]
     reasons = [] if brepcheck else ["BRepCheck_Analyzer: the shape is not valid"]
     reasons += [r for r in (_boolean_reason(boolean, timeout),) if r is not None]
+    if known_self_intersecting and boolean.ok is not False:
+        reasons.append("the build reports that the input self-intersects (BrepBuild.self_intersecting)")
     if not finite:
         reasons.append("bounding box is void or not finite")
     if any(not v > 0 for v in volumes):
         reasons.append(f"a solid has a non-positive volume ({min(volumes):.6g})")
-    return Validity(brepcheck, boolean, finite, solids, volumes, reasons)
+    return Validity(brepcheck, boolean, finite, solids, volumes, reasons, known_self_intersecting)

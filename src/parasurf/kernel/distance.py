@@ -12,12 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from OCP.BRep import BRep_Builder
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
 from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 from OCP.GeomLProp import GeomLProp_SLProps
-from OCP.TopoDS import TopoDS_Compound
 from OCP.gp import gp_Pnt
 
 from ..errors import KernelError
@@ -101,10 +99,7 @@ def face_distances(shape, points: np.ndarray) -> np.ndarray:
     Against a solid a point inside is at distance 0, so the faces are gathered into a compound
     and measured instead. One ``BRepExtrema_DistShapeShape`` per point: OCP has no batched query.
     """
-    compound, builder = TopoDS_Compound(), BRep_Builder()
-    builder.MakeCompound(compound)
-    for face in topo.faces(shape):
-        builder.Add(compound, face)
+    compound = topo.compound(topo.faces(shape))
     out = np.full(len(points), np.nan)
     for i, p in enumerate(points):
         vertex = BRepBuilderAPI_MakeVertex(_point(p)).Vertex()
