@@ -10,10 +10,12 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from parasurf.analytic import measure
-from parasurf.analytic.base import Derivatives, Surface
 from parasurf.analytic import transforms as T
+from parasurf.analytic.base import Derivatives, Surface
 
 REL = 1e-12
 
@@ -235,7 +237,10 @@ def test_bilinear_area_against_independent_quadrature():
 
 def test_bilinear_area_scipy_cross_check():
     from scipy.integrate import dblquad
-    f = lambda w, u: math.sqrt(1 + u * u + w * w)   # |Q_u x Q_w| for z = u w
+
+    def f(w, u):
+        return math.sqrt(1 + u * u + w * w)   # |Q_u x Q_w| for z = u w
+
     ref, _ = dblquad(f, 0, 1, 0, 1, epsabs=1e-14, epsrel=1e-13)
     assert _rel(measure.area(_Bilinear([0, 0, 0], [0, 1, 0], [1, 0, 0], [1, 1, 1])), ref) < 1e-11
 
@@ -335,9 +340,14 @@ def test_ex63_area_with_axis_crossings_against_scipy():
     Ellipse, Revolution = _real("Ellipse"), _real("Revolution")
     i = math.pi / 4
     s = Revolution(Ellipse(5.0, 1.0).transform(T.rotate_z(i)))
-    y = lambda t: 5 * math.cos(t) * math.sin(i) + math.sin(t) * math.cos(i)
-    speed = lambda t: math.hypot(-5 * math.sin(t) * math.cos(i) - math.cos(t) * math.sin(i),
-                                 -5 * math.sin(t) * math.sin(i) + math.cos(t) * math.cos(i))
+
+    def y(t):
+        return 5 * math.cos(t) * math.sin(i) + math.sin(t) * math.cos(i)
+
+    def speed(t):
+        return math.hypot(-5 * math.sin(t) * math.cos(i) - math.cos(t) * math.sin(i),
+                          -5 * math.sin(t) * math.sin(i) + math.cos(t) * math.cos(i))
+
     roots = [brentq(y, 1.0, 2.5), brentq(y, 4.0, 5.5)]
     edges = [0.0, *roots, 2 * math.pi]
     ref = sum(quad(lambda t: 2 * math.pi * abs(y(t)) * speed(t), a, b, epsabs=0, epsrel=1e-13, limit=200)[0]
@@ -347,8 +357,6 @@ def test_ex63_area_with_axis_crossings_against_scipy():
     # its two halves enclose equal and opposite signed volumes: the algebraic volume is ~0
     assert measure.volume(s) <= 1e-12 * 4 / 3 * math.pi * 125
 
-
-from hypothesis import given, settings, strategies as st
 
 
 @settings(max_examples=25, deadline=None)

@@ -38,7 +38,8 @@ def last_span_of(knots, p, n):
 
 def fd1(f, x, h):
     """6th-order central first difference."""
-    return (-f(x - 3 * h) + 9 * f(x - 2 * h) - 45 * f(x - h) + 45 * f(x + h) - 9 * f(x + 2 * h) + f(x + 3 * h)) / (60 * h)
+    return (-f(x - 3 * h) + 9 * f(x - 2 * h) - 45 * f(x - h) + 45 * f(x + h) - 9 * f(x + 2 * h)
+            + f(x + 3 * h)) / (60 * h)
 
 
 def fd2(f, x, h):

@@ -3,16 +3,14 @@ from math import comb
 
 import numpy as np
 import pytest
+from _fd import assert_derivatives_match_fd
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from parasurf.analytic.curves import Ellipse, Line
+from parasurf.analytic.splines import BezierCurve
 from parasurf.analytic.surfaces.coons import BicubicCoons, LinearCoons
 from parasurf.analytic.surfaces.ruled import Bilinear
-from parasurf.analytic.splines import BezierCurve
-
-from _fd import assert_derivatives_match_fd
-
 
 coord = st.floats(-5, 5, allow_nan=False)
 point = st.lists(coord, min_size=3, max_size=3).map(np.array)

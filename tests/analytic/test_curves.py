@@ -13,8 +13,7 @@ import pytest
 
 from parasurf.analytic import transforms as T
 from parasurf.analytic.base import TransformedCurve
-from parasurf.analytic.curves import (Ellipse, HermiteCubic, Hyperbola, Line, Parabola,
-                                      ParabolicBlend, Polyline)
+from parasurf.analytic.curves import Ellipse, HermiteCubic, Hyperbola, Line, Parabola, ParabolicBlend, Polyline
 
 # 8th-order central difference of a function sampled at t + k h, k = -4..4
 _FD1 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0.0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])

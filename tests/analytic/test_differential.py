@@ -23,13 +23,19 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from parasurf.analytic.base import Curve
+from parasurf.analytic.differential import (
+    classify,
+    curvature,
+    fundamental_forms,
+    grid_curvature,
+    grid_fundamental_forms,
+    is_developable,
+)
+from parasurf.analytic.splines import BezierCurve
 from parasurf.analytic.surfaces.coons import BicubicCoons
-from parasurf.analytic.differential import (classify, curvature, fundamental_forms, grid_curvature,
-                                            grid_fundamental_forms, is_developable)
 from parasurf.analytic.surfaces.patches import BSplineSurface
 from parasurf.analytic.surfaces.quadrics import Cone, Cylinder, EllipticCone, HyperboloidOneSheet, Sphere, Torus
 from parasurf.analytic.surfaces.ruled import Bilinear, Ruled
-from parasurf.analytic.splines import BezierCurve
 
 
 def sphere_orientation(s, theta, phi):

@@ -26,9 +26,9 @@ import pytest
 from parasurf.analytic.base import Curve
 from parasurf.analytic.curves import HermiteCubic, Line, Polyline
 from parasurf.analytic.differential import curvature, fundamental_forms, grid_curvature, is_developable
+from parasurf.analytic.splines import BezierCurve
 from parasurf.analytic.surfaces.quadrics import EllipticCone
 from parasurf.analytic.surfaces.ruled import Ruled
-from parasurf.analytic.splines import BezierCurve
 from parasurf.analytic.surfaces.sweep import PathSweep, Sweep
 
 

@@ -1,21 +1,19 @@
 """Bézier and B-spline surfaces against per-point de Casteljau / de Boor references written here."""
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
-from parasurf.analytic.surfaces import patches as patches_module
-from parasurf.analytic import transforms as T
-from parasurf.analytic.basis import open_uniform_knots
-from parasurf.analytic.surfaces.patches import BezierSurface, BSplineSurface
-from parasurf.analytic.splines import BSplineCurve
-
-
 
 # ---------------------------------------------------------------------------
 # independent references (plain Python, one point at a time)
 # ---------------------------------------------------------------------------
 from _reference import de_boor, de_casteljau  # noqa: E402
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from parasurf.analytic import transforms as T
+from parasurf.analytic.basis import open_uniform_knots
+from parasurf.analytic.splines import BSplineCurve
+from parasurf.analytic.surfaces import patches as patches_module
+from parasurf.analytic.surfaces.patches import BezierSurface, BSplineSurface
 
 
 def surface_de_boor(net, pu, pv, ku, kv, u, v, weights=None):
@@ -29,7 +27,8 @@ def surface_de_boor(net, pu, pv, ku, kv, u, v, weights=None):
 
 
 def fd1(f, x, h):
-    return (-f(x - 3 * h) + 9 * f(x - 2 * h) - 45 * f(x - h) + 45 * f(x + h) - 9 * f(x + 2 * h) + f(x + 3 * h)) / (60 * h)
+    return (-f(x - 3 * h) + 9 * f(x - 2 * h) - 45 * f(x - h) + 45 * f(x + h) - 9 * f(x + 2 * h)
+            + f(x + 3 * h)) / (60 * h)
 
 
 def fd2(f, x, h):

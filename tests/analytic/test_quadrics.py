@@ -6,8 +6,18 @@ import numpy as np
 import pytest
 
 from parasurf.analytic.base import Surface
-from parasurf.analytic.surfaces.quadrics import (Cone, Cylinder, Ellipsoid, EllipticCone, Hyperboloid,
-                                        HyperboloidOneSheet, Paraboloid, Sphere, Torus, TriaxialEllipsoid)
+from parasurf.analytic.surfaces.quadrics import (
+    Cone,
+    Cylinder,
+    Ellipsoid,
+    EllipticCone,
+    Hyperboloid,
+    HyperboloidOneSheet,
+    Paraboloid,
+    Sphere,
+    Torus,
+    TriaxialEllipsoid,
+)
 from parasurf.analytic.surfaces.revolution import Revolution
 
 _FD1 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0.0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])

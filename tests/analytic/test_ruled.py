@@ -1,15 +1,13 @@
 """Tests of parasurf.analytic.surfaces.ruled: Bilinear (Sec. 6-7) and Ruled (Eq. 6-43)."""
 import numpy as np
 import pytest
+from _fd import assert_derivatives_match_fd
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from parasurf.analytic.curves import Ellipse, HermiteCubic, Line, Parabola
-from parasurf.analytic.surfaces.ruled import Bilinear, Ruled
 from parasurf.analytic.splines import BezierCurve
-
-from _fd import assert_derivatives_match_fd
-
+from parasurf.analytic.surfaces.ruled import Bilinear, Ruled
 
 coord = st.floats(-10, 10, allow_nan=False)
 point = st.lists(coord, min_size=3, max_size=3).map(np.array)

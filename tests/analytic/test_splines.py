@@ -1,18 +1,17 @@
 """Bézier and B-spline curves against de Casteljau / de Boor references written here."""
 import numpy as np
 import pytest
+
+# ---------------------------------------------------------------------------
+# independent references (per point, plain Python)
+# ---------------------------------------------------------------------------
+from _reference import de_boor, de_casteljau  # noqa: E402
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from parasurf.analytic import transforms as T
 from parasurf.analytic.basis import open_uniform_knots
 from parasurf.analytic.splines import BezierCurve, BSplineCurve
-
-
-# ---------------------------------------------------------------------------
-# independent references (per point, plain Python)
-# ---------------------------------------------------------------------------
-from _reference import de_boor, de_casteljau  # noqa: E402
 
 
 def de_boor_rational(points, weights, p, knots, t):
@@ -22,7 +21,8 @@ def de_boor_rational(points, weights, p, knots, t):
 
 
 def fd1(f, x, h):
-    return (-f(x - 3 * h) + 9 * f(x - 2 * h) - 45 * f(x - h) + 45 * f(x + h) - 9 * f(x + 2 * h) + f(x + 3 * h)) / (60 * h)
+    return (-f(x - 3 * h) + 9 * f(x - 2 * h) - 45 * f(x - h) + 45 * f(x + h) - 9 * f(x + 2 * h)
+            + f(x + 3 * h)) / (60 * h)
 
 
 def fd2(f, x, h):

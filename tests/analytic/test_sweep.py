@@ -7,6 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
+from _fd import assert_derivatives_match_fd
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -14,8 +15,6 @@ from scipy.spatial.transform import Rotation
 from parasurf.analytic.base import Curve
 from parasurf.analytic.curves import Ellipse, HermiteCubic, Line, Polyline
 from parasurf.analytic.surfaces.sweep import PathSweep, Sweep
-
-from _fd import assert_derivatives_match_fd
 
 
 class Helix(Curve):

@@ -394,7 +394,9 @@ def five_point(f: Callable[[FloatArray], FloatArray], s: FloatArray, lo: float, 
 
 
 #: Ridders' tableau: step shrink per row, rows, and the growth that ends it early
-_SHRINK, _LEVELS, _SAFE = 1.4, 12, 2.0
+_SHRINK, _LEVELS, _SAFE, _SETTLE = 1.4, 15, 2.0, 5
+#: factor on the tableau's error estimate in the recorded bound (measured worst global ratio ~2)
+_SAFETY = 10.0
 
 
 def _ridders(quotient: Callable[[float], FloatArray], h0: float, power: int) -> tuple[FloatArray, FloatArray]:
@@ -409,7 +411,7 @@ def _ridders(quotient: Callable[[float], FloatArray], h0: float, power: int) -> 
     best = prev[0].copy()
     err = np.full(best.shape, np.inf)
     active = np.ones(best.shape, dtype=bool)
-    for _ in range(1, _LEVELS):
+    for i in range(1, _LEVELS):
         h /= _SHRINK
         row = [quotient(h)]
         fac = _SHRINK ** power
@@ -420,9 +422,19 @@ def _ridders(quotient: Callable[[float], FloatArray], h0: float, power: int) -> 
             better = active & (errt <= err)
             best = np.where(better, row[j], best)
             err = np.where(better, errt, err)
-        active &= ~(np.abs(row[-1] - prev[-1]) >= _SAFE * err)
+        if i >= _SETTLE:    # growth at the large first steps is truncation, not yet rounding
+            active &= ~(np.abs(row[-1] - prev[-1]) >= _SAFE * err)
         prev = row
     return best, err
+
+
+def _extrapolate(f: Callable[[FloatArray], FloatArray], s: FloatArray, order: int, direction: float,
+                 step: float) -> tuple[FloatArray, FloatArray]:
+    """Ridders from one first step: the value and its bound (safety times estimate plus rounding)."""
+    val, e = _ridders(_quotient(f, s, order, direction), step, 2 if direction == 0.0 else 1)
+    size = np.max(np.abs(f(s)), axis=0)         # per entry, over the points: |f| may vanish at s
+    rounding = 8.0 * np.finfo(np.float64).eps * size / (step / _SHRINK ** (_LEVELS - 1)) ** order
+    return val, _SAFETY * e + rounding
 
 
 def richardson(f: Callable[[FloatArray], FloatArray], s: FloatArray, lo: float, hi: float,
@@ -431,7 +443,9 @@ def richardson(f: Callable[[FloatArray], FloatArray], s: FloatArray, lo: float, 
 
     Central differences (errors in h^2, h^4, ...) where s +- (hi - lo)/16 lies in the domain,
     one-sided differences pointing inwards (errors in h, h^2, ...) near its ends; ``f`` is never
-    called outside [lo, hi].
+    called outside [lo, hi]. Each tableau is run from two first steps, 1/16 and 1/128 of the
+    domain (1/32 and 1/256 one-sided), and the entry with the smaller bound is kept: a first
+    step too large for the function's own scale shows in its bound.
 
     Parameters
     ----------
@@ -446,7 +460,9 @@ def richardson(f: Callable[[FloatArray], FloatArray], s: FloatArray, lo: float, 
     Returns
     -------
     (ndarray, ndarray), each (k, ...)
-        The derivative and the tableau's estimate of its absolute error.
+        The derivative and a conservative bound of its absolute error: ``_SAFETY`` times the
+        tableau's estimate plus the rounding of the smallest step, 8 eps |f| / h^order (the
+        tableau's own estimate alone can be 0 or a few times too small; see docs/analytic.md).
     """
     h0 = (hi - lo) / 16.0
     central = (s - h0 >= lo) & (s + h0 <= hi)
@@ -456,12 +472,15 @@ def richardson(f: Callable[[FloatArray], FloatArray], s: FloatArray, lo: float, 
     for mask, direction in ((central, 0.0), (forward, 1.0), (~central & ~forward, -1.0)):
         if not mask.any():
             continue
-        val, e = _ridders(_quotient(f, s[mask], order, direction), h0 if direction == 0.0 else h0 / 2.0,
-                          2 if direction == 0.0 else 1)
+        first = h0 if direction == 0.0 else h0 / 2.0
+        val, bound = _extrapolate(f, s[mask], order, direction, first)
+        val2, bound2 = _extrapolate(f, s[mask], order, direction, first / 8.0)
+        finer = bound2 < bound
+        val, bound = np.where(finer, val2, val), np.where(finer, bound2, bound)
         if out is None or err is None:
             out = np.empty(s.shape + val.shape[1:])
             err = np.empty(s.shape + val.shape[1:])
-        out[mask], err[mask] = val, e
+        out[mask], err[mask] = val, bound
     assert out is not None and err is not None
     return out, err
 

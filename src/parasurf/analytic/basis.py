@@ -1,24 +1,15 @@
 """Bernstein and B-spline basis functions, vectorized over the parameter.
 
-The text (Rogers & Adams, chapter 5, which the surfaces of chapter 6 build on) writes
-the Bézier basis as J_{n,i}(t) = C(n, i) t^i (1 - t)^(n - i) and the B-spline basis
-N_{i,k}(t) of *order* k by the Cox-de Boor recursion with the open uniform integer knot
-vector (Eq. 5-83, 5-84). parasurf says ``degree``: the text's order is k = degree + 1.
-(Chapter 5 is not part of the seed text: the B-spline equation numbers are the ones the
-project contract uses, and the Bézier equations are cited by name only.)
+The text writes the Bézier basis J_{n,i}(t) = C(n, i) t^i (1 - t)^(n - i) and the B-spline
+basis N_{i,k}(t) of *order* k by the Cox-de Boor recursion with the open uniform integer knot
+vector (Eq. 5-83, 5-84); parasurf says ``degree`` (k = degree + 1). Chapter 5 is not part of
+the seed text: its equation numbers are the ones the project contract uses.
 
-Two evaluation forms are provided:
-
-* dense basis matrices ``(derivatives + 1, *t.shape, n_points)`` (:func:`bspline_basis`,
-  :func:`bernstein`) for tensor-product grids, where one matrix product per parameter
-  direction evaluates a whole grid (the approach of Splipy);
-* the ``degree + 1`` non-zero values per point together with the knot span index
-  (:func:`local_basis`), for scattered points, where only those functions are
-  gathered and contracted.
-
-The local values use the triangular form of the Cox-de Boor recursion with
-derivatives (Piegl & Tiller, *The NURBS Book*, Algorithms A2.1-A2.3), run for all
-points at once: the Python loops run over the degree only, never over points.
+Two evaluation forms: dense basis matrices ``(derivatives + 1, *t.shape, n_points)``
+(:func:`bspline_basis`, :func:`bernstein`) for tensor grids, and the ``degree + 1`` non-zero
+values per point with the knot span index (:func:`local_basis`) for scattered points, by the
+triangular Cox-de Boor recursion of Piegl & Tiller (Algorithms A2.1-A2.3) run for all points at
+once. Details: ``docs/analytic.md`` ("Basis functions").
 """
 from __future__ import annotations
 

@@ -1,19 +1,14 @@
 """Linear and bicubic Coons surfaces (Sec. 6-9 and 6-10 of the text).
 
-* :class:`LinearCoons` — the bilinearly blended Coons patch through four boundary curves:
-
-      Q(u, w) = P(0, w)(1-u) + P(1, w) u + P(u, 0)(1-w) + P(u, 1) w
-                - P(0,0)(1-u)(1-w) - P(0,1)(1-u) w - P(1,0) u (1-w) - P(1,1) u w
-
-  i.e. the sum of the two ruled surfaces of Eq. 6-43 and 6-44 minus the bilinear surface
-  of the corners (the correction the text motivates at the start of Sec. 6-9).
-* :class:`BicubicCoons` — the bicubic (Hermite tensor-product) Coons patch
-  Q(u, w) = [F(u)] [B] [F(w)]^T with F = [F1 F2 F3 F4] the cubic Hermite blending functions
-  F1 = 2u^3 - 3u^2 + 1, F2 = -2u^3 + 3u^2, F3 = u^3 - 2u^2 + u, F4 = u^3 - u^2 (Eq. 5-27's
-  basis) and the 4x4 geometry matrix [B] of corner points, u and w tangents and twist vectors.
+* :class:`LinearCoons`: the bilinearly blended patch through four boundary curves, the two
+  ruled surfaces of Eq. 6-43 / 6-44 minus the bilinear surface of the corners,
+  Q = P(0,w)(1-u) + P(1,w) u + P(u,0)(1-w) + P(u,1) w - [corner bilinear term].
+* :class:`BicubicCoons`: the Hermite tensor-product patch Q(u, w) = [F(u)] [B] [F(w)]^T with the
+  cubic Hermite blending functions of Eq. 5-27 and the 4x4 geometry matrix [B] of corners,
+  u and w tangents and twists.
 
 Both have ``param_names = ("u", "w")``, domain ((0, 1), (0, 1)), exact derivatives and
-tensor-product grids.
+tensor-product grids. The formulas in full: ``docs/analytic.md`` ("Coons patches").
 """
 from __future__ import annotations
 

@@ -1,26 +1,13 @@
 """The handleless mug of Fig. 6-10: a cubic open B-spline profile revolved about the y axis.
 
 The footnote to Sec. 6-2 gives the 25 defining polygon vertices of the profile (order k = 4,
-i.e. degree 3, open uniform knot vector, Eq. 5-83 / 5-84). The profile lies in the xy plane
-and is turned about the y axis, so it starts on the axis at the outside bottom center
-[0, 0.684] and ends on the axis at the inside bottom center [0, 0.897]: the profile and the
-axis enclose a region and the revolution closes into a solid (the mug's clay, inside and out).
-
-The printed vertices were checked for transcription errors (see ``tests/analytic/test_mug.py``).
-The two suspicious entries are genuine design features, not errors:
-
-* ``[1.598 -0.288]``, the only vertex outside the body's radius and below y = 0, pulls the curve
-  out and down into a flared foot whose lowest point is at y = -0.017, i.e. on the table plane
-  y = 0 to within 0.02 (with +0.288 the mug would stand 0.3 above the plane the sketch was
-  digitized on); the curve turns round a rounded edge (radius of curvature 0.038) and comes back
-  up to a waist at x ~ 0.57 below the inside bottom;
-* the doubled ``[0.302 0.684]`` sharpens the outside bottom corner, matching the nearly doubled
-  ``[0.281 0.882]``, ``[0.278 0.891]`` at the inside bottom corner.
-
-With the printed data the profile does not intersect itself, stays at x >= 0, and its thinnest
-wall is 0.13 (upper body) and its foot at least 0.15 thick away from its rounded edge, so the
-printed polygon is kept as :data:`MUG_VERTICES` without correction. The mug holds 15.68 cubic
-units below its rim (257 ml if the sketch was in inches), a plausible mug.
+i.e. degree 3, open uniform knot vector, Eq. 5-83 / 5-84). The profile lies in the xy plane,
+starts on the axis at the outside bottom center [0, 0.684] and ends on it at the inside bottom
+center [0, 0.897], so the revolution closes into a solid. The printed vertices were checked for
+transcription errors (``tests/analytic/test_mug.py``); the two suspicious entries
+(``[1.598 -0.288]``, a flared foot, and the doubled ``[0.302 0.684]``, a sharp corner) are
+design features, so :data:`MUG_VERTICES` is the printed polygon without correction. The
+reasoning and the mug's measures: ``docs/analytic.md`` ("The mug").
 """
 from __future__ import annotations
 

@@ -1,25 +1,14 @@
 """Bézier and (rational) B-spline tensor-product surfaces Q(u, w).
 
-Bézier surface: Q(u, w) = sum_i sum_j B_{i,j} J_{n,i}(u) K_{m,j}(w) over the (n + 1) x (m + 1)
-net, with the text's Bernstein (Bézier) basis of chapter 5 in each direction. B-spline surface:
-Q(u, w) = sum_i sum_j B_{i,j} N_{i,k}(u) M_{j,l}(w), the tensor product of the B-spline
-basis of Eq. 5-83 / 5-84 (orders k = degree_u + 1, l = degree_w + 1); with weights h_{i,j} > 0
-the surface is rational, evaluated in homogeneous coordinates [h B, h] and divided.
-(The chapter's own sections on these surfaces are beyond the seed text; the formulas are the
-standard tensor products of the chapter-5 curves.)
+Bézier: Q(u, w) = sum_i sum_j B_{i,j} J_{n,i}(u) K_{m,j}(w); B-spline: Q(u, w) = sum_i sum_j
+B_{i,j} N_{i,k}(u) M_{j,l}(w), the tensor product of the basis of Eq. 5-83 / 5-84; with weights
+h_{i,j} > 0 rational, evaluated in homogeneous coordinates [h B, h] and divided (the standard
+tensor products of the chapter-5 curves; those sections are beyond the seed text).
 
-Evaluation, following Splipy's lead but leaner:
-
-* on a tensor grid (``grid``, ``grid_derivatives``): one dense basis matrix per direction and
-  one matrix product per direction (the net is contracted along w first, then along u, so the
-  result comes out of the last product already in (len(us), len(ws), 3) order);
-* at scattered points (``evaluate``, ``derivatives``): the knot span of every point by
-  ``np.searchsorted``, the (degree + 1) non-zero basis values per direction, the
-  (degree_u + 1) x (degree_w + 1) active control points gathered and contracted with einsum.
-  Only the non-zero functions are touched, which is what makes it fast for large nets.
-
-Derivatives are exact; for rational surfaces by the quotient rule on the homogeneous
-coordinates, including the mixed and second derivatives.
+On a tensor grid: one dense basis matrix and one matrix product per direction. At scattered
+points: each point's knot span, its (degree + 1) non-zero basis values per direction and the
+active control points gathered and contracted. Derivatives are exact (quotient rule for rational
+surfaces). Details: ``docs/analytic.md`` ("Tensor-product patches").
 """
 from __future__ import annotations
 

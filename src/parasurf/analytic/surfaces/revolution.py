@@ -1,16 +1,14 @@
 """Surfaces of revolution (Sec. 6-2, Eq. 6-1 to 6-13).
 
-:class:`Revolution` turns a profile curve P(t) about an axis through
-``axis_point`` along ``axis_direction``; Q(t, phi) is P(t) rotated right-handed by
-phi, so phi = 0 reproduces the profile. It is evaluated in the direct (Rodrigues)
-form
+:class:`Revolution` turns a profile curve P(t) right-handed by phi about an axis through
+``axis_point`` along ``axis_direction`` (phi = 0 reproduces the profile), in the direct
+(Rodrigues) form
 
     w = P(t) - a0,  w_a = (w . n) n,  w_r = w - w_a,  w_b = n x w,
     Q(t, phi) = a0 + w_a + w_r cos(phi) + w_b sin(phi),
 
-which for the x axis and a profile in the xy plane is exactly Eq. 6-1,
-Q = [x(t)  y(t) cos(phi)  y(t) sin(phi)], and for any axis is the same point as the
-text's matrix chain of Eq. 6-9 without its singular case (axis already along x).
+which for the x axis and a profile in the xy plane is exactly Eq. 6-1, and for any axis the
+point of the text's matrix chain of Eq. 6-9 without its singular case (axis along x).
 Derivatives per Eq. 6-11 / 6-12. The text's matrix form is offered too (:func:`s_matrix`,
 :func:`axis_alignment`, :func:`matrix_form_point`; see ``docs/analytic.md``).
 """
