@@ -30,8 +30,8 @@ from .surfaces.revolution import Revolution
 from .transforms import is_rigid
 
 __all__ = ["DEFAULT_KFACTOR", "FlatTolerances", "DEFAULT_FLAT_TOLERANCES", "LineSegment", "ArcSegment",
-           "CurveSegment", "ChordFit", "Piece", "EdgeLength", "FlatProof", "FlatPattern", "develop",
-           "develop_faces"]
+           "CurveSegment", "ChordFit", "Piece", "EdgeLength", "FlatProof", "FlatPattern", "Developability",
+           "developability", "develop", "develop_faces"]
 
 #: Default K-factor: the neutral surface lies at k t from the inside of the bend. 0.44 is a common
 #: shop value for air bending and plate rolling of mild steel when the bend radius is a few sheet
@@ -1024,13 +1024,25 @@ def _edge_names(view: Surface, dev: _Development) -> _EdgeNames:
     return _EdgeNames(f"{nu}={u0:.6g}", f"{nu}={u1:.6g}", f"{nw}={w_s:.6g}{tail[0]}", f"{nw}={w_e:.6g}{tail[1]}")
 
 
-def _outline(dev: _Development, names: _EdgeNames) -> tuple:
-    """The closed outline, counter-clockwise: ruling at the start, edge u1, ruling at the end, edge u0."""
+def _closes_up(dev: _Development) -> bool:
+    """True when the pattern of a closed surface meets itself at the seam (a flat disc or annulus
+    turned through 2 pi): then nothing is cut there and the outline is one loop per edge."""
+    if not dev.param.closed:
+        return False
+    u = np.linspace(*dev.u_range, 5)
+    ts, te = dev.param.tau_range
+    gap = dev.points(u, np.full_like(u, te)) - dev.points(u, np.full_like(u, ts))
+    return bool(np.max(np.linalg.norm(gap, axis=-1)) <= dev.tol.straight * dev.extent)
+
+
+def _outline(dev: _Development, names: _EdgeNames, closed_up: bool) -> tuple:
+    """The outline, counter-clockwise: ruling at the start, edge u1, ruling at the end, edge u0 (the
+    rulings left out when the pattern closes up: then edge u1 and edge u0 are loops of their own)."""
     (u0, u1), br = dev.u_range, dev.breaks
-    segs = dev.ruling(br[0], u0, u1, names.w_start)
+    segs = [] if closed_up else dev.ruling(br[0], u0, u1, names.w_start)
     for a, b in zip(br[:-1], br[1:]):
         segs += dev.edge(u1, a, b, names.u_end)
-    segs += dev.ruling(br[-1], u1, u0, names.w_end)
+    segs += [] if closed_up else dev.ruling(br[-1], u1, u0, names.w_end)
     for a, b in reversed(list(zip(br[:-1], br[1:]))):
         segs += dev.edge(u0, b, a, names.u_start)
     return tuple(segs)
@@ -1093,7 +1105,7 @@ def _rel(a: float, b: float) -> float:
 
 
 def _edge_lengths(view: Surface, dev: _Development, offset: float, names: _EdgeNames,
-                  outline: tuple, size: float) -> tuple[EdgeLength, ...]:
+                  outline: tuple, size: float, closed_up: bool) -> tuple[EdgeLength, ...]:
     """Every boundary edge's length on the neutral surface (quadrature) and in the pattern."""
     (u0, u1), br = dev.u_range, dev.breaks
     surface_len = {}
@@ -1104,7 +1116,7 @@ def _edge_lengths(view: Surface, dev: _Development, offset: float, names: _EdgeN
             qw = _neutral(view, np.full_like(t, u), dev.param.to_w(t), offset).Qw
             total += float(np.sum(wt * np.linalg.norm(qw, axis=-1)))
         surface_len[name] = total
-    for name, tau in ((names.w_start, br[0]), (names.w_end, br[-1])):
+    for name, tau in () if closed_up else ((names.w_start, br[0]), (names.w_end, br[-1])):
         surface_len[name] = float(_ruling_lengths(view, dev, offset, np.array([tau]))[0])
     out = []
     for name, length in surface_len.items():
@@ -1158,8 +1170,8 @@ def _metric(view: Surface, dev: _Development, offset: float, samples: tuple[int,
 
 
 def _prove(view: Surface, dev: _Development, offset: float, scan: _Scan, names: _EdgeNames, outline: tuple,
-           samples: tuple[int, int], tol: FlatTolerances) -> FlatProof:
-    edges = _edge_lengths(view, dev, offset, names, outline, scan.size)
+           closed_up: bool, samples: tuple[int, int], tol: FlatTolerances) -> FlatProof:
+    edges = _edge_lengths(view, dev, offset, names, outline, scan.size, closed_up)
     taus = np.linspace(*dev.param.tau_range, samples[1])
     surf_r = _ruling_lengths(view, dev, offset, taus)
     ends = dev.points(np.array(dev.u_range)[:, None], taus[None, :])
@@ -1192,6 +1204,7 @@ class FlatPattern:
         How it was developed (closed form or integration), with the text's equations.
     outline : tuple of LineSegment, ArcSegment, CurveSegment
         The closed cut contour, counter-clockwise, in model units; each segment names its edge.
+        One loop, or two when the pattern closes up (see ``closed_up``).
     rulings : tuple of LineSegment
         Roll or bend lines (rulings on the curved pieces).
     pieces : tuple of Piece
@@ -1202,7 +1215,11 @@ class FlatPattern:
     offset : float
         Signed distance of the developed (neutral) surface along the unit normal Q_u x Q_w / |...|.
     seam : float or None
-        The w of the cut ruling of a closed surface (None: the surface is open in w).
+        The w of the cut ruling of a closed surface (None: open in w, or the pattern closes up).
+    closed_up : bool
+        The pattern of a closed surface meets itself along the seam ruling (a flat disc or annulus
+        through 2 pi): no seam is cut and each of the two edges is a loop of its own (the hole's
+        clockwise).
     param_names : (str, str)
     domain : ((float, float), (float, float))
         The surface's parameters and domain, in which :meth:`map` and :meth:`inverse` work.
@@ -1220,6 +1237,7 @@ class FlatPattern:
     kfactor: float
     offset: float
     seam: float | None
+    closed_up: bool
     param_names: tuple[str, str]
     domain: tuple[tuple[float, float], tuple[float, float]]
     transposed: bool
@@ -1233,6 +1251,13 @@ class FlatPattern:
     @property
     def perimeter(self) -> float:
         return float(sum(s.length for s in self.outline))
+
+    @property
+    def loops(self) -> int:
+        """Closed loops of the outline: 1, or 2 for an annulus that closes up (outer edge and hole)."""
+        tol = 1e-9 * max(self.perimeter, 1e-300)
+        breaks = sum(math.dist(a.end, b.start) > tol for a, b in zip(self.outline, self.outline[1:]))
+        return 1 + int(breaks)
 
     @property
     def bbox(self) -> tuple[float, float, float, float]:
@@ -1264,6 +1289,47 @@ class FlatPattern:
         uv, tau = self.development.inverse(xy)
         wv = np.where(np.isnan(tau), np.nan, self.development.param.to_w(np.nan_to_num(tau)))
         return (wv, uv) if self.transposed else (uv, wv)
+
+
+@dataclass(frozen=True)
+class Developability:
+    """Whether a surface can be developed: the curvature scan behind the decision.
+
+    Attributes
+    ----------
+    developable : bool
+        max |K| size^2 <= ``tolerance``.
+    max_abs_K : float
+        Largest |K| (Eq. 6-48) over the scan (degenerate points, an apex, skipped).
+    at : (float, float)
+        The surface parameters where it occurs.
+    K_size2 : float
+        max |K| times the size squared (dimensionless).
+    size : float
+        Bounding-box diagonal of the samples.
+    tolerance : float
+    reason : str
+        Empty when developable; else the refusal, with max |K| and where.
+    """
+
+    developable: bool
+    max_abs_K: float
+    at: tuple[float, float]
+    K_size2: float
+    size: float
+    tolerance: float
+    reason: str
+
+
+def developability(surface: Surface, samples=(33, 33),
+                   tolerances: FlatTolerances = DEFAULT_FLAT_TOLERANCES) -> Developability:
+    """Scan K over a ``samples`` grid and decide whether ``surface`` is developable (Sec. 6-8, Eq. 6-48)."""
+    if not isinstance(surface, Surface):
+        raise ValueError(f"surface: expected a parasurf Surface, got {type(surface).__name__}")
+    scan = _scan(surface, _check_samples(samples))
+    ok = scan.K_size2 <= tolerances.developable
+    reason = "" if ok else str(_refuse(scan, surface, tolerances))
+    return Developability(ok, scan.max_abs_K, scan.at, scan.K_size2, scan.size, tolerances.developable, reason)
 
 
 def _check_samples(samples) -> tuple[int, int]:
@@ -1387,11 +1453,13 @@ def develop(surface: Surface, *, samples=(33, 33), kfactor=DEFAULT_KFACTOR, thic
     if dev is None:
         dev = _RuledDev(view, param, param.tau_breaks(_breaks_of(view)[1]), offset, scan.size, tol)
     names = _edge_names(view, dev)
-    outline = _outline(dev, names)
+    closed_up = _closes_up(dev)
+    outline = _outline(dev, names, closed_up)
     pieces = _pieces(view, dev, scan.size)
-    proof = _prove(view, dev, offset, scan, names, outline, samples, tol)
+    proof = _prove(view, dev, offset, scan, names, outline, closed_up, samples, tol)
+    seam_w = param.seam if (param.closed and not closed_up) else None
     return FlatPattern(dev.kind, dev.method, outline, _bend_lines(dev, pieces, rulings), pieces, proof,
-                       thickness, kfactor, -offset if transposed else offset, param.seam if param.closed else None,
+                       thickness, kfactor, -offset if transposed else offset, seam_w, closed_up,
                        surface.param_names, surface.domain, transposed, dev)
 
 

@@ -112,6 +112,9 @@ def _(segment: LineSegment, msp, chord, spline):
 
 @_add_cut.register
 def _(segment: ArcSegment, msp, chord, spline):
+    if abs(segment.end_angle - segment.start_angle) >= 2.0 * math.pi * (1.0 - 1e-12):
+        msp.add_circle(segment.center, segment.radius, dxfattribs={"layer": "CUT"})   # a whole loop
+        return _Budget(0.0, 0.0, 0.0)
     # a DXF arc runs counter-clockwise from its start angle: a clockwise piece is written reversed
     a0, a1 = sorted((segment.start_angle, segment.end_angle))
     msp.add_arc(segment.center, segment.radius, math.degrees(a0), math.degrees(a1), dxfattribs={"layer": "CUT"})
@@ -210,12 +213,18 @@ class _Piece(NamedTuple):
     end: tuple[float, float]
     green: float
     length: float
+    vertices: tuple   # a few points along it, for the nesting test of loops
 
 
 def _polyline_piece(pts: list) -> _Piece:
     green = sum(0.5 * (x0 * y1 - x1 * y0) for (x0, y0), (x1, y1) in zip(pts[:-1], pts[1:]))
     length = sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:]))
-    return _Piece(pts[0], pts[-1], green, length)
+    return _Piece(pts[0], pts[-1], green, length, tuple(pts))
+
+
+def _arc_piece(cx: float, cy: float, r: float, a0: float, a1: float) -> _Piece:
+    arc = ArcSegment((cx, cy), r, a0, a1)
+    return _Piece(arc.start, arc.end, arc.green, arc.length, tuple(arc.points(1e-3 * r).points.tolist()))
 
 
 def _entity_piece(e, flatten: float) -> _Piece:
@@ -223,15 +232,16 @@ def _entity_piece(e, flatten: float) -> _Piece:
     kind = e.dxftype()
     if kind == "LINE":
         return _polyline_piece([(e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y)])
-    if kind == "ARC":
+    if kind in ("ARC", "CIRCLE"):
         c, r = e.dxf.center, e.dxf.radius
+        if kind == "CIRCLE":
+            return _arc_piece(c.x, c.y, r, 0.0, 2.0 * math.pi)
         a0 = math.radians(e.dxf.start_angle)
         sweep = math.radians((e.dxf.end_angle - e.dxf.start_angle) % 360.0) or 2.0 * math.pi
-        a1 = a0 + sweep
-        arc = ArcSegment((c.x, c.y), r, a0, a1)
-        return _Piece(arc.start, arc.end, arc.green, arc.length)
+        return _arc_piece(c.x, c.y, r, a0, a0 + sweep)
     if kind == "LWPOLYLINE":
-        return _polyline_piece([(float(x), float(y)) for x, y in e.get_points("xy")])
+        pts = [(float(x), float(y)) for x, y in e.get_points("xy")]
+        return _polyline_piece(pts + pts[:1] if e.closed else pts)
     if kind == "SPLINE":
         return _polyline_piece([(v.x, v.y) for v in e.flattening(flatten)])
     raise CheckFailed(f"layer CUT holds a {kind} entity, which the outline never uses")
@@ -247,43 +257,68 @@ def _next(end: tuple[float, float], todo: list[_Piece], tol: float) -> tuple[int
     return None
 
 
-def _chain(pieces: list[_Piece], tol: float) -> tuple[bool, float]:
-    """Chain pieces end to start (reversing where needed); (closed single loop, signed area)."""
-    if not pieces:
-        return False, 0.0
-    todo = list(pieces[1:])
-    start, end, area = pieces[0].start, pieces[0].end, pieces[0].green
+def _loops(pieces: list[_Piece], tol: float) -> tuple[list[tuple[float, list]], bool]:
+    """Chain the pieces end to start (reversing where needed) into loops: ([(area, vertices)], all closed)."""
+    todo, loops = list(pieces), []
     while todo:
-        found = _next(end, todo, tol)
-        if found is None:
-            return False, area
-        p = todo.pop(found[0])
-        end, area = (p.start, area - p.green) if found[1] else (p.end, area + p.green)
-    return math.dist(start, end) <= tol, area
+        first = todo.pop(0)
+        start, end, area, verts = first.start, first.end, first.green, list(first.vertices)
+        while math.dist(start, end) > tol:
+            found = _next(end, todo, tol)
+            if found is None:
+                return loops, False
+            p = todo.pop(found[0])
+            end, area = (p.start, area - p.green) if found[1] else (p.end, area + p.green)
+            verts += list(reversed(p.vertices) if found[1] else p.vertices)
+        loops.append((abs(area), verts))
+    return loops, bool(loops)
+
+
+def _inside(point, polygon: list) -> bool:
+    x, y = point
+    inside = False
+    for (x0, y0), (x1, y1) in zip(polygon, polygon[1:] + polygon[:1]):
+        if (y0 > y) != (y1 > y) and x < x0 + (y - y0) * (x1 - x0) / (y1 - y0):
+            inside = not inside
+    return inside
+
+
+def _enclosed_area(loops: list[tuple[float, list]]) -> float:
+    """Area inside the loops: a loop inside an odd number of others is a hole."""
+    total = 0.0
+    for i, (area, verts) in enumerate(loops):
+        depth = sum(_inside(verts[0], other) for j, (_, other) in enumerate(loops) if j != i)
+        total += -area if depth % 2 else area
+    return total
 
 
 class DxfOutline(NamedTuple):
-    """The CUT layer of a DXF file as read: closed, |area|, perimeter, entity counts."""
+    """The CUT layer of a DXF file as read: every loop closed, enclosed area, perimeter, loops, entity counts."""
 
     closed: bool
     area: float
     perimeter: float
+    loops: int
     counts: dict
 
 
 def read_outline(path, *, flatten: float = 1e-4) -> DxfOutline:
-    """Read a DXF file's CUT layer with ezdxf and measure it (splines flattened to ``flatten``)."""
+    """Read a DXF file's CUT layer with ezdxf and measure it (splines flattened to ``flatten``).
+
+    The entities are chained into loops (each must close); the area is that of the outer loops
+    less their holes; the perimeter is the total length.
+    """
     import ezdxf
 
     doc = ezdxf.readfile(str(path))
     cut = [e for e in doc.modelspace() if e.dxf.layer == "CUT"]
     pieces = [_entity_piece(e, flatten) for e in cut]
     size = max((p.length for p in pieces), default=0.0)
-    closed, area = _chain(pieces, 1e-9 * max(size, 1e-300))
+    loops, closed = _loops(pieces, 1e-9 * max(size, 1e-300))
     counts: dict[str, int] = {}
     for e in cut:
         counts[e.dxftype()] = counts.get(e.dxftype(), 0) + 1
-    return DxfOutline(closed, abs(area), sum(p.length for p in pieces), counts)
+    return DxfOutline(closed, _enclosed_area(loops), sum(p.length for p in pieces), len(loops), counts)
 
 
 def _verify(tmp: str, target: Path, pattern: FlatPattern, unit: str, chord: float, budget: _Budget,
@@ -301,8 +336,9 @@ def _verify(tmp: str, target: Path, pattern: FlatPattern, unit: str, chord: floa
                       abs(outline.perimeter - p) / p, EXACT + budget.area / a, EXACT + budget.length / p,
                       chord, budget.sagitta, "spline" if spline else "polyline")
     problems = []
-    if not result.closed:
-        problems.append("the CUT entities do not chain into one closed loop")
+    if not result.closed or outline.loops != pattern.loops:
+        problems.append(f"the CUT entities do not chain into {pattern.loops} closed loop(s) (found {outline.loops}, "
+                        f"{'all' if result.closed else 'not all'} closed)")
     if result.area_error > result.area_bound:
         problems.append(f"area {outline.area:.12g} against {a:.12g} (relative {result.area_error:.3g} "
                         f"> {result.area_bound:.3g})")
@@ -321,11 +357,14 @@ def _verify(tmp: str, target: Path, pattern: FlatPattern, unit: str, chord: floa
 # SVG for the page
 # ---------------------------------------------------------------------------
 def _svg_path(segments, to_svg, chord: float) -> str:
-    """One SVG path for the closed outline: M, then L for lines and polylines, A for arcs."""
-    x, y = to_svg(segments[0].start)
-    d = [f"M {x:.6g} {y:.6g}"]
+    """One SVG path for the outline: M at each loop's start, L for lines and polylines, A for arcs."""
+    d, end = [], None
     for s in segments:
+        if end is None or math.dist(end, s.start) > 1e-9 * max(s.length, 1e-300):
+            x, y = to_svg(s.start)
+            d += (["Z"] if d else []) + [f"M {x:.6g} {y:.6g}"]
         d += _svg_segment(s, to_svg, chord)
+        end = s.end
     return " ".join(d + ["Z"])
 
 
