@@ -21,7 +21,6 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import _validate as V
-from . import measure
 from .base import Derivatives, Surface, TransformedSurface
 from .curves import Line
 from .differential import grid_curvature
@@ -401,8 +400,8 @@ class _Transposed(Surface):
         d = self.base._derivatives(v, u)
         return Derivatives(d.Qv, d.Qu, d.Qvv, d.Quv, d.Quu)
 
-    def breaks(self) -> tuple[list[float], list[float]]:
-        bu, bv = _breaks_of(self.base)
+    def breakpoints(self):
+        bu, bv = self.base.breakpoints()
         return bv, bu
 
 
@@ -427,21 +426,15 @@ class _Restricted(Surface):
     def _derivatives(self, u, v):
         return self.base._derivatives(u, v)
 
-    def breaks(self) -> tuple[list[float], list[float]]:
-        both = list(_breaks_of(self.base))
+    def breakpoints(self):
+        both = list(self.base.breakpoints())
         lo, hi = self.sub_range
-        both[self.axis] = [b for b in both[self.axis] if lo < b < hi]
+        inner = np.asarray(both[self.axis], dtype=float)
+        both[self.axis] = inner[(inner > lo) & (inner < hi)]
         return both[0], both[1]
 
     def __repr__(self):
         return f"face of {self.base!r} over {self.param_names[self.axis]} in {self.sub_range}"
-
-
-def _breaks_of(surface: Surface) -> tuple[list[float], list[float]]:
-    """Interior breakpoints (u, w): a view's own, else the ones area quadrature aligns its panels with."""
-    if isinstance(surface, _Transposed | _Restricted):
-        return surface.breaks()
-    return measure._surface_breaks(surface)
 
 
 # ---------------------------------------------------------------------------
@@ -1442,16 +1435,16 @@ def develop(surface: Surface, *, samples=(33, 33), kfactor=DEFAULT_KFACTOR, thic
     if scan.K_size2 > tol.developable and not strain_ok:
         raise _refuse(scan, surface, tol)
     view, transposed = _ruling_view(surface, scan.size, tol)
-    across = _breaks_of(view)[0]
-    if across:
+    across = view.breakpoints()[0]
+    if len(across):
         raise ValueError(f"surface: faces meet along curves across the rulings at {view.param_names[0]} = "
-                         f"{[round(b, 9) for b in across]}; develop each face with develop_faces()")
+                         f"{[round(float(b), 9) for b in across]}; develop each face with develop_faces()")
     param = _seam_param(view, seam, scan.size)
     thickness, kfactor, offset = _neutral_offset(-scan.bend_sign if transposed else scan.bend_sign,
                                                  thickness, kfactor)
     dev = None if transposed else _closed_form(surface, offset, param, scan.size, tol)
     if dev is None:
-        dev = _RuledDev(view, param, param.tau_breaks(_breaks_of(view)[1]), offset, scan.size, tol)
+        dev = _RuledDev(view, param, param.tau_breaks(view.breakpoints()[1]), offset, scan.size, tol)
     names = _edge_names(view, dev)
     closed_up = _closes_up(dev)
     outline = _outline(dev, names, closed_up)
@@ -1477,10 +1470,10 @@ def develop_faces(surface: Surface, **options) -> list[FlatPattern]:
     if scan.K_size2 > tol.developable and not options.get("strain_ok", False):
         raise _refuse(scan, surface, tol)
     view, transposed = _ruling_view(surface, scan.size, tol)
-    across = _breaks_of(view)[0]
-    if not across:
+    across = view.breakpoints()[0]
+    if not len(across):
         return [develop(surface, **options)]
     lo, hi = view.domain[0]
-    cuts = [lo, *across, hi]
+    cuts = [lo, *(float(b) for b in across), hi]
     faces = [_Restricted(surface, (a, b), axis=1 if transposed else 0) for a, b in zip(cuts[:-1], cuts[1:])]
     return [develop(face, **options) for face in faces]
