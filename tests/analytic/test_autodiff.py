@@ -186,3 +186,14 @@ def test_parameter_function_elementwise_hyper_duals():
     assert np.allclose(pf.derivative(s, 2), np.stack([-np.sin(s), 2 + 0 * s], -1), rtol=0, atol=1e-15)
     hd = stack_nested([[HyperDual.seed(np.array(0.5)), 2.0]])
     assert hd.shape == (1, 2) and np.array_equal(hd.b, [[1.0, 0.0]])
+
+
+def test_transform_at_evaluates_either_way_written():
+    s = np.array([[0.0, 0.25], [0.5, 1.0]])
+    for f in (rotation_math, rotation_asarray):
+        m = Sweep(PROFILE, f).transform_at(s)
+        assert m.shape == (2, 2, 4, 4)
+        assert np.allclose(m[..., 0, 0], np.cos(W * s), rtol=0, atol=1e-15)
+        assert np.allclose(m[..., 3, 2], 3 * s, rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match="s: expected values in the domain"):
+        Sweep(PROFILE, rotation_math).transform_at(1.5)

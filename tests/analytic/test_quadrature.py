@@ -61,6 +61,9 @@ def test_refine_converges_per_direction():
                                     change=lambda a, b: abs(b - a))
     assert conv and conv.exhausted == "" and value == pytest.approx(1.0, abs=1e-12)
     assert conv.error < 1e-12
+    # the kernel's call: node caps as keywords, ``result, ok = refine(...)``
+    result, ok = quadrature.refine(estimate, (2, 2), (1, 1), lambda a, b: False, max_nodes=63, max_points=1 << 20)
+    assert not ok and result == estimate(2, 2)          # 2 panels x 16 nodes: one doubling would exceed 63
 
 
 def test_fit_breaks_and_fit_start_bound_the_first_estimate():

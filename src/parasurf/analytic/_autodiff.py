@@ -395,7 +395,7 @@ def five_point(f: Callable[[FloatArray], FloatArray], s: FloatArray, lo: float, 
 
 #: Ridders' tableau: step shrink per row, rows, and the growth that ends it early
 _SHRINK, _LEVELS, _SAFE, _SETTLE = 1.4, 15, 2.0, 5
-#: factor on the tableau's error estimate in the recorded bound (measured worst global ratio ~2)
+#: factor on the tableau's error estimate in the recorded bound (its estimate alone was up to ~2x low)
 _SAFETY = 10.0
 
 
@@ -657,8 +657,9 @@ class ParameterFunction:
 
     def _agrees(self, exact: FloatArray, s: FloatArray, n: int) -> bool:
         """An exact method's d^n f at the probe against differences: catches code such as abs()."""
-        diff, _ = richardson(lambda x: self.value(x), s, *self.domain, n)
-        return bool(np.max(np.abs(exact - diff)) <= 1e-6 * max(1.0, float(np.max(np.abs(diff)))))
+        diff, bound = richardson(lambda x: self.value(x), s, *self.domain, n)
+        # a difference too coarse for the function (large bound) cannot refute the exact value
+        return bool(np.all(np.abs(exact - diff) <= 1e-6 * max(1.0, float(np.max(np.abs(diff)))) + bound))
 
     def _choose_first(self, probe: FloatArray) -> DerivativeMethod:
         d = self._complex(probe)

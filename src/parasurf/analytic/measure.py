@@ -45,12 +45,6 @@ Integrand = Callable[[FloatArray, Derivatives], FloatArray]
 Estimate = tuple[float, float]
 
 
-def _surface_breaks(surface: Surface) -> tuple[list[float], list[float]]:
-    """``surface.breakpoints()`` as lists (kept for callers of the former helper)."""
-    bu, bv = surface.breakpoints()
-    return [float(x) for x in bu], [float(x) for x in bv]
-
-
 def _panels_arg(n: Any) -> tuple[int, int] | None:
     if n is None:
         return None

@@ -149,6 +149,25 @@ class Sweep(Surface):
         ``"general"``, ``"translation"``, ``"helical"`` or ``"path"`` (:class:`PathSweep`).
     params : dict
         The numbers of a named construction (empty for ``"general"``).
+    transform_call : str
+        ``"vectorized"`` or ``"elementwise"`` (a transform written for one s).
+    derivative_method : (str, str)
+        How dT/ds and d2T/ds2 are computed (``"given"`` for the named constructions and
+        :class:`PathSweep`, whose frames carry their own derivatives).
+    derivative_error : (float, float)
+        Bound of the absolute error of the entries of dT/ds and d2T/ds2 (0.0 when exact).
+
+    Examples
+    --------
+    >>> import math
+    >>> from parasurf.analytic.curves import Line
+    >>> turn = lambda s: [[math.cos(s), math.sin(s), 0, 0], [-math.sin(s), math.cos(s), 0, 0],
+    ...                   [0, 0, 1, 0], [0, 0, 0, 1]]
+    >>> sw = Sweep(Line([1, 0, 0], [2, 0, 0]), turn, s_range=(0.0, math.pi))
+    >>> sw.transform_call, sw.derivative_method
+    ('elementwise', ('richardson', 'richardson'))
+    >>> bool(abs(sw.derivatives(0.0, 0.5).Qv[1] - math.cos(0.5)) <= 2 * sw.derivative_error[0])
+    True
     """
 
     param_names = ("t", "s")
@@ -276,6 +295,21 @@ class Sweep(Surface):
     def breakpoints(self) -> tuple[FloatArray, FloatArray]:
         """The profile's breakpoints in t; none in s (a transform is taken as smooth)."""
         return self.profile.breakpoints(), np.empty(0)
+
+    def transform_at(self, s: Any) -> FloatArray:
+        """The sweep transformations T(s), shape ``s.shape + (4, 4)``, however the transform is written.
+
+        Parameters
+        ----------
+        s : array_like
+            Values in ``s_range``.
+
+        Returns
+        -------
+        ndarray, (..., 4, 4)
+        """
+        lo, hi = self.s_range
+        return self._T(V.parameter(self.param_names[1], s, lo, hi))
 
     def _T(self, s: FloatArray) -> FloatArray:
         return self._function.value(s)
