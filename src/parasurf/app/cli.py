@@ -66,7 +66,7 @@ def _parser() -> _Parser:
     p = _Parser(prog="parasurf", description="Build, cross-check and export the surfaces of part scripts.",
                 epilog="exit status: 0 all parts passed or flagged as expected, 1 a check failed, "
                        "2 usage or user error")
-    sub = p.add_subparsers(dest="command", metavar="{build,check,gallery}", parser_class=_Parser)
+    sub = p.add_subparsers(dest="command", metavar="{build,check,gallery,flat}", parser_class=_Parser)
 
     def common(sp):
         sp.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
@@ -97,6 +97,10 @@ def _parser() -> _Parser:
     g.add_argument("--unit", choices=UNITS, default="mm", help="length unit of the STEP files; the models are in mm (default: mm)")
     g.add_argument("--no-pictures", dest="pictures", action="store_false", help="skip the report pictures")
     common(g)
+
+    from .flat import add_parser as flat_parser
+
+    flat_parser(sub)   # parasurf flat: flat patterns of the developable parts (app/flat.py)
     return p
 
 
@@ -168,6 +172,10 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
         if args.command is None:
             raise _UsageError("parasurf: expected a command: build, check or gallery (see parasurf --help)")
+        if args.command == "flat":
+            from .flat import command as flat_command
+
+            return flat_command(args)
         if args.command == "gallery":
             folder = args.examples if args.examples is not None else default_examples()
             scripts = example_scripts(folder)
