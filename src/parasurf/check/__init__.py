@@ -1,20 +1,16 @@
 """Cross-check an analytic surface against its OpenCascade B-rep.
 
-``cross_check(surface, shape)`` samples the analytic surface on a staggered grid over its domain
-(:mod:`.sample`), takes its bounds from :class:`~parasurf.tolerances.Tolerances` (:mod:`.bounds`)
-and measures, against the B-rep:
+``cross_check(surface, shape)`` samples the analytic surface on a staggered grid (:mod:`.sample`),
+takes its bounds from :class:`~parasurf.tolerances.Tolerances` (:mod:`.bounds`) and measures
+against the B-rep: the distance from every sample to the nearest face, at foot points the kernel
+evaluated (:mod:`.project`); normal angle and curvature error there (:mod:`.normals`); the area
+of the faces that carry the surface and the volume of the solids, by the one accurate integrator
+:mod:`parasurf.kernel.props` (:mod:`.measures`); validity, with the Boolean self-interference
+check in a child process under a time limit (:mod:`.validity`). ``passed`` needs a valid B-rep
+and every bound met, each failure a line in ``reasons`` (:mod:`.verdict`).
 
-* distance from every sample to the nearest face, at foot points the kernel evaluated (:mod:`.project`);
-* normal angle and curvature error at those feet (:mod:`.normals`);
-* area of the faces that carry the surface, and volume of the solids (:mod:`.measures`, on the one
-  accurate integrator :mod:`parasurf.kernel.props`);
-* validity: ``BRepCheck_Analyzer``, the Boolean self-interference check in a child process with a
-  time limit, a finite box, solids of positive volume (:mod:`.validity`).
-
-``passed`` needs a valid B-rep and every bound met; each failure is a line in ``reasons``
-(:mod:`.verdict`). Each stage is a function over the dataclasses the one before returned;
-:func:`cross_check` only assembles them into a :class:`CheckReport`. No module of this package
-imports OCP: the kernel calls are :mod:`parasurf.kernel`'s.
+Each stage is a function over the dataclasses the one before returned; :func:`cross_check` only
+assembles them into a :class:`CheckReport`. No module here imports OCP: :mod:`parasurf.kernel` does.
 """
 from __future__ import annotations
 

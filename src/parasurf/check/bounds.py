@@ -1,22 +1,18 @@
 """The bound of every criterion of the cross-check, from :class:`~parasurf.tolerances.Tolerances`.
 
-    ========================  =========================  =================================
-    criterion                 exact construction         approximated construction
-    ========================  =========================  =================================
-    max_distance              distance * size            its recorded tolerance (default
-                                                         approximation * size)
-    area, volume (relative)   distance                   max(distance, measure_per_tolerance
-                                                         * tol / size)
-    max_normal_angle          angle rad                  max(angle, angle_per_tolerance
-                                                         * tol / size) rad
-    max_curvature_error       curvature_error            curvature_error_approximated
-    ========================  =========================  =================================
+    ======================  ====================  ==============================================
+    criterion               exact construction    approximated construction (tol, size)
+    ======================  ====================  ==============================================
+    max_distance            distance * size       the recorded tol (default approximation * size)
+    area, volume (relative) distance              max(distance, measure_per_tolerance tol / size)
+    max_normal_angle        angle (rad)           max(angle, angle_per_tolerance tol / size)
+    max_curvature_error     curvature_error       curvature_error_approximated
+    ======================  ====================  ==============================================
 
-With the default tolerances: 1e-9 size, 1e-9, 1e-6 rad and 1e-6 exact; 1e-6 size, max(1e-9,
-10 tol / size), max(1e-6, 1e3 tol / size) rad and 0.05 approximated. A given ``tolerance``
-(absolute) replaces the distance bound and makes the construction count as approximated. The
-approximated bounds for area, normals and curvature are heuristics: a deviation e of wavelength
-L tilts the normal by ~2 pi e / L and changes the curvature by ~(2 pi / L)^2 e.
+Defaults: 1e-9 size, 1e-9, 1e-6 rad, 1e-6 exact; 1e-6 size, max(1e-9, 10 tol / size), max(1e-6,
+1e3 tol / size), 0.05 approximated. A given ``tolerance`` replaces the distance bound and makes the
+check approximated. The approximated bounds are heuristics: a deviation e of wavelength L tilts
+the normal by ~2 pi e / L and changes the curvature by ~(2 pi / L)^2 e.
 """
 from __future__ import annotations
 

@@ -1,20 +1,14 @@
 """Normals and curvature of the analytic surface against the kernel's at the foot points.
 
-normal angle
-    Between the analytic unit normal (Eq. 6-13) and the kernel's face normal at the foot,
-    orientation-insensitive (the angle to the nearer of n and -n).
-curvature
-    K and H of the analytic surface (Eq. 6-45 to 6-48, :mod:`parasurf.analytic.differential`)
-    against the kernel's values at the foot (H compared after aligning the normals).
-    ``max_curvature_error`` is max(|dH| / kappa, |dK| / kappa^2) with kappa = max(1 / size, max
-    |principal curvature| of the analytic samples): a dimensionless error relative to the
-    curvature scale of the part.
+The normal angle is between the analytic unit normal (Eq. 6-13) and the kernel's at the foot,
+orientation-insensitive. The curvature error compares K and H (Eq. 6-45 to 6-48) with the
+kernel's, H after aligning the normals: max(|dH| / kappa, |dK| / kappa^2) with kappa = max(1 /
+size, max |principal curvature| of the samples), dimensionless, relative to the part's curvature.
 
-Skipped, with counts: points where either normal is undefined (poles, apices, or the kernel
-reports no normal; ``degenerate``), points on a possible crease of the analytic surface
-(``creases``), and points whose distance was measured against the whole shape. A point on an edge
-shared by two faces (a cap meeting the surface) is as near to either face; its normal is compared
-with the nearer-tangent one among the faces within the distance bound (``edge_switched``).
+Skipped, with counts: points where either normal is undefined (poles, apices; ``degenerate``),
+points on a possible crease (``creases``), points measured against the whole shape. A point on an
+edge shared by two faces (a cap meeting the surface) is as near to either face; its normal is
+compared with the nearer-tangent one among the faces within the distance bound (``edge_switched``).
 """
 from __future__ import annotations
 

@@ -1,26 +1,15 @@
 """Foot points of the samples on the B-rep: found in bulk, then measured by the kernel.
 
-From every sample point Q(u, v) to the nearest B-rep face. Foot points are found in bulk
-(:mod:`parasurf.kernel.project` on the face readers of :mod:`parasurf.kernel.evaluate`: closed form on planes, cylinders, cones, spheres and tori; a
-vectorized Newton iteration on the face's own B-spline / Bézier / revolution / extrusion
-geometry, seeded by the build's ``face_param`` when the shape has one face, else by the nearest
-point of a 65 x 65 grid on the face), then **re-evaluated by the kernel**
-(:func:`parasurf.kernel.distance.local_props`: point, normal, curvature at the foot
-parameters); the distance is measured from the kernel's point. Faces are pruned with their
-bounding boxes; faces of a type without a bulk evaluator are projected per point by OCP. Then:
-
-* a foot whose residual is not along the kernel normal (not a true foot point: a seam, a pole,
-  Newton not converged) and not clipped to the face boundary is re-projected by OCP's unseeded
-  projection on that face (:func:`reproject`);
-* every point still above the distance bound (a boundary foot, or a local minimum) is measured
-  against the whole shape, worst first, at most ``MAX_FALLBACK`` points (:func:`measure_failing`;
-  the rest keep their upper bound, counted in ``upper_bound``; ``max_distance`` is exact as the
-  worst point goes first);
-* an evenly spread subsample of ``OCP_SUBSAMPLE`` points is always re-projected unseeded by OCP
-  as an independent check (:func:`subsample`; where OCP finds a nearer foot its distance is taken).
-
-Every distance is therefore a distance to a point the kernel evaluated; the numpy evaluation
-only chooses parameters, so an error there can make a distance too large but never too small.
+:func:`bulk` finds the nearest foot of every sample over the faces (:mod:`parasurf.kernel.project`:
+closed forms on elementary surfaces, a vectorized Newton iteration on B-spline, Bézier, revolution
+and extrusion faces, seeded by the build's ``face_param`` or a grid on the face; faces without a
+bulk evaluator projected per point by OCP). :func:`evaluate_feet` has the kernel re-evaluate point,
+normal and curvature there and measures from the kernel's point. Then :func:`reproject` redoes by
+OCP's unseeded projection a foot whose residual is not along the kernel normal; :func:`measure_failing`
+measures each point still over the bound against the whole shape, worst first, at most
+``MAX_FALLBACK`` (the rest keep an upper bound, counted); :func:`subsample` re-projects
+``OCP_SUBSAMPLE`` points by OCP as an independent check. Every distance is thus one to a point the
+kernel evaluated: an error of the numpy side can make a distance too large, never too small.
 """
 from __future__ import annotations
 
