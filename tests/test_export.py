@@ -25,10 +25,10 @@ from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape, TopoDS_Shell, TopoDS_Solid
 
 import parasurf
+from parasurf.errors import CheckFailed, KernelError
 from parasurf.io import atomic, export, step
 from parasurf.kernel import exchange, prepare, props
 from parasurf.kernel import mesh as kernel_mesh
-from parasurf.errors import CheckFailed, KernelError
 
 PI = math.pi
 MM_PER = {"mm": 1.0, "inch": 25.4, "m": 1000.0}
@@ -183,7 +183,8 @@ def test_item_forms_and_overrides(tmp_path, cube):
     part = parasurf.Part(name="globe", surface=parasurf.Sphere(5.0), color=(0.3, 0.2, 0.1))
     r = export.export_step([cube, ("named", sphere), ("rgb", sphere, (0, 1, 0)), (part, sphere)], tmp_path / "f.stp")
     assert [it.name for it in r.items] == ["item1", "named", "rgb", "globe"]
-    assert [it.color for it in r.items] == [export.DEFAULT_COLOR, export.DEFAULT_COLOR, (0.0, 1.0, 0.0), (0.3, 0.2, 0.1)]
+    default = export.DEFAULT_COLOR
+    assert [it.color for it in r.items] == [default, default, (0.0, 1.0, 0.0), (0.3, 0.2, 0.1)]
     r = export.export_step([cube, sphere], tmp_path / "g.stp", names=["a", "b"], colors=[(1, 0, 0), (0, 0, 1)])
     assert [(it.name, it.color) for it in r.items] == [("a", (1.0, 0.0, 0.0)), ("b", (0.0, 0.0, 1.0))]
     labelled = bd.Box(1, 2, 3)
@@ -194,7 +195,8 @@ def test_item_forms_and_overrides(tmp_path, cube):
 
     class Built:
         shape = sphere
-    assert export.export_step([Built()], tmp_path / "j.stp").items[0].volume == pytest.approx(4 / 3 * PI * 125, rel=1e-9)
+    volume = export.export_step([Built()], tmp_path / "j.stp").items[0].volume
+    assert volume == pytest.approx(4 / 3 * PI * 125, rel=1e-9)
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -399,7 +401,8 @@ def test_unwritable_folder_simulated(tmp_path, cube, monkeypatch):
     def refuse(*a, **k):
         raise PermissionError(13, "Permission denied", str(tmp_path))
     monkeypatch.setattr(atomic.tempfile, "mkstemp", refuse)
-    for call in (lambda: export.export_step(cube, tmp_path / "c.stp"), lambda: export.export_stl(cube, tmp_path / "c.stl"),
+    for call in (lambda: export.export_step(cube, tmp_path / "c.stp"),
+                 lambda: export.export_stl(cube, tmp_path / "c.stl"),
                  lambda: export.export_gltf(cube, tmp_path / "c.glb")):
         with pytest.raises(PermissionError):
             call()

@@ -8,8 +8,8 @@ from OCP.BRepCheck import BRepCheck_Analyzer
 from scipy.interpolate import BSpline
 
 import parasurf as ps
-from parasurf.brep import BrepBuild, build, to_brep
 from parasurf.analytic import transforms
+from parasurf.brep import BrepBuild, build, to_brep
 
 PI = math.pi
 
@@ -689,6 +689,7 @@ def test_thickened_spline_patch_has_no_offset_surface_and_records_its_fit(brep_t
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_OffsetSurface
     from OCP.TopoDS import TopoDS
+
     from parasurf.kernel import topo
 
     r, length, t = 10.0, 20.0, 1.5

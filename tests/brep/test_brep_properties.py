@@ -1,10 +1,11 @@
 """Property tests: exact constructions reproduce the analytic surfaces at arbitrary parameters."""
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from brep_helpers import geom_surfaces, xyz
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import parasurf as ps
 from parasurf.brep import build
-from brep_helpers import geom_surfaces, xyz
 
 
 @st.composite

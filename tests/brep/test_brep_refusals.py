@@ -6,9 +6,9 @@ import pytest
 
 import parasurf as ps
 from parasurf.analytic import transforms
-from parasurf.kernel import guard
 from parasurf.brep import build
 from parasurf.errors import KernelError
+from parasurf.kernel import guard
 
 PI = math.pi
 
