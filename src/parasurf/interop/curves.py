@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -26,7 +26,7 @@ from ..analytic.base import Curve, TransformedCurve
 from ..analytic.transforms import apply_points, apply_vectors, is_rigid
 from ..kernel import topo
 
-__all__ = ["Conic", "CurveInput", "curve_input", "deviation", "Deviation", "DEFAULT_POINTS"]
+__all__ = ["Conic", "CurveInput", "curve_input", "deviation", "Deviation", "DEFAULT_POINTS", "KINDS", "trajectory"]
 
 #: points of the exact curve a spline input interpolates, unless the caller says otherwise
 DEFAULT_POINTS = 41
@@ -65,18 +65,24 @@ class CurveInput:
 
     Attributes
     ----------
-    kind : {"segment", "polyline", "conic", "bezier", "spline"}
+    kind : {"segment", "polyline", "conic", "bezier", "bspline", "spline"}
         What the user passes: a line, a polyline, an arc (:class:`Conic`), a Bézier curve
-        (its control points), or an interpolating spline through points of the exact curve.
+        (its control points), a B-spline (its poles, knots, degree and weights; build123d's
+        ``BSpline``), or an interpolating spline through points of the exact curve.
     curve : Curve
         The exact analytic curve it stands for.
     points : (n, 3) ndarray
-        The two ends, the vertices, the Bézier poles or the interpolation points.
+        The two ends, the vertices, the Bézier or B-spline poles, or the interpolation points.
     closed : bool
         A closed polyline, or a periodic spline (the exact curve closes up).
     conic : Conic or None
     n_points : int or None
         N for a spline (the interpolation points, the closing one counted), None when exact.
+    knots : (n + degree + 1,) ndarray or None
+        The full knot vector of a B-spline input.
+    degree : int or None
+    weights : (n,) ndarray or None
+        A rational B-spline's weights.
     """
 
     kind: str
@@ -85,6 +91,9 @@ class CurveInput:
     closed: bool = False
     conic: Conic | None = None
     n_points: int | None = None
+    knots: np.ndarray | None = field(default=None, repr=False)
+    degree: int | None = None
+    weights: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def exact(self) -> bool:
@@ -94,14 +103,16 @@ class CurveInput:
     def describe(self) -> str:
         if self.kind == "spline":
             return f"spline through {self.n_points} points of the exact curve"
-        return {"segment": "line", "polyline": "polyline", "bezier": "Bezier curve"}.get(
+        return {"segment": "line", "polyline": "polyline", "bezier": "Bezier curve", "bspline": "B-spline"}.get(
             self.kind, "circular arc" if self.conic is not None and self.conic.is_circle else "elliptic arc") + \
             " (exact)"
 
     def moved(self, matrix) -> CurveInput | None:
         """This input moved by an affine matrix, when it stays exact (None otherwise)."""
-        if self.kind in ("segment", "polyline", "bezier"):
-            return CurveInput(self.kind, self.curve, apply_points(self.points, matrix), self.closed)
+        if self.kind in ("segment", "polyline", "bezier", "bspline"):
+            # affine maps act on (Euclidean) control points and keep knots and weights: exact
+            return CurveInput(self.kind, self.curve, apply_points(self.points, matrix), self.closed,
+                              knots=self.knots, degree=self.degree, weights=self.weights)
         if self.kind == "conic" and is_rigid(matrix):
             return CurveInput("conic", self.curve, apply_points(self.points, matrix), conic=self.conic.moved(matrix))
         return None
@@ -173,22 +184,33 @@ def _(curve: analytic_splines.BezierCurve) -> CurveInput:
 
 
 @_exact_input.register
+def _(curve: analytic_splines.BSplineCurve) -> CurveInput:
+    weights = None if curve.weights is None else np.asarray(curve.weights, dtype=float)
+    return CurveInput("bspline", curve, np.asarray(curve.points, dtype=float), knots=np.asarray(curve.knots, dtype=float),
+                      degree=int(curve.degree), weights=weights)
+
+
+@_exact_input.register
 def _(curve: TransformedCurve) -> CurveInput | None:
     base = _exact_input(curve.base)
-    if base is None:
-        return None
-    moved = base.moved(curve.matrix)
-    return None if moved is None else CurveInput(moved.kind, curve, moved.points, moved.closed, moved.conic)
+    moved = None if base is None else base.moved(curve.matrix)
+    return None if moved is None else replace(moved, curve=curve)
 
 
-def curve_input(curve: Curve, n_points: int = DEFAULT_POINTS) -> CurveInput:
-    """How a user hands ``curve`` to a CAD library: exact where both libraries have the curve, else a spline.
+#: every input kind; a library lists the exact ones it has
+KINDS = frozenset({"segment", "polyline", "conic", "bezier", "bspline", "spline"})
+
+
+def curve_input(curve: Curve, n_points: int = DEFAULT_POINTS, kinds=KINDS) -> CurveInput:
+    """How a user hands ``curve`` to a CAD library: exact where the library has the curve, else a spline.
 
     Parameters
     ----------
     curve : Curve
     n_points : int
         Interpolation points of a spline input (>= 2).
+    kinds : collection of str
+        The exact kinds the library offers (CadQuery has no B-spline from poles).
 
     Returns
     -------
@@ -199,7 +221,9 @@ def curve_input(curve: Curve, n_points: int = DEFAULT_POINTS) -> CurveInput:
     if int(n_points) < 2:
         raise ValueError(f"n_points: expected at least 2 interpolation points, got {n_points}")
     exact = _exact_input(curve)
-    return exact if exact is not None else spline_input(curve, int(n_points))
+    if exact is not None and exact.kind in kinds:
+        return exact
+    return spline_input(curve, int(n_points))
 
 
 @dataclass(frozen=True)
@@ -220,32 +244,71 @@ class Deviation:
     samples: int
 
 
-def _foot(curves: list, p: np.ndarray) -> tuple[float, np.ndarray | None]:
-    """(distance, unit tangent at the foot) of ``p`` on the nearest of the adaptor curves."""
-    best, tangent = np.inf, None
-    pnt = gp_Pnt(*map(float, p))
-    for adaptor, geom, first, last in curves:
-        proj = GeomAPI_ProjectPointOnCurve(pnt, geom, first, last)
-        cands = [(proj.LowerDistance(), proj.LowerDistanceParameter())] if proj.NbPoints() else []
-        cands += [(pnt.Distance(adaptor.Value(u)), u) for u in (first, last)]
-        d, u = min(cands)
-        if d < best:
-            pt, vec = gp_Pnt(), gp_Vec()
-            adaptor.D1(u, pt, vec)
-            v = np.array([vec.X(), vec.Y(), vec.Z()])
-            best, tangent = d, v / np.linalg.norm(v) if np.linalg.norm(v) > 0 else None
-    return float(best), tangent
+class _EdgeChain:
+    """The library's edges, each densely sampled, for nearest-point queries."""
 
+    _SAMPLES = 257
 
-def _adaptors(shape) -> list:
-    from OCP.BRep import BRep_Tool
-    out = []
-    for edge in topo.edges(topo.to_topods(shape), unique=True):
-        adaptor = BRepAdaptor_Curve(edge)
-        geom = BRep_Tool.Curve_s(edge, 0.0, 0.0)     # with the edge's location applied
-        if geom is not None:
-            out.append((adaptor, geom, adaptor.FirstParameter(), adaptor.LastParameter()))
-    return out
+    def __init__(self, shape):
+        from OCP.BRep import BRep_Tool
+        self.edges = []
+        for edge in topo.edges(topo.to_topods(shape), unique=True):
+            adaptor = BRepAdaptor_Curve(edge)
+            geom = BRep_Tool.Curve_s(edge, 0.0, 0.0)     # with the edge's location applied
+            if geom is None:
+                continue
+            us = np.linspace(adaptor.FirstParameter(), adaptor.LastParameter(), self._SAMPLES)
+            pts = np.array([[q.X(), q.Y(), q.Z()] for q in (adaptor.Value(float(u)) for u in us)])
+            self.edges.append((adaptor, geom, us, pts))
+
+    @staticmethod
+    def _distance(adaptor, u: float, p: np.ndarray) -> float:
+        q = adaptor.Value(float(u))
+        return float(np.linalg.norm(np.array([q.X(), q.Y(), q.Z()]) - p))
+
+    @classmethod
+    def _bracketed(cls, adaptor, lo: float, hi: float, p: np.ndarray) -> float:
+        """The nearest parameter to ``p`` in [lo, hi] by golden-section search (the distance is
+        unimodal on a bracket this short), so stationary spans and cusps do not stall it."""
+        ratio = (5.0 ** 0.5 - 1.0) / 2.0
+        a, b = lo, hi
+        c, d = b - ratio * (b - a), a + ratio * (b - a)
+        fc, fd = cls._distance(adaptor, c, p), cls._distance(adaptor, d, p)
+        for _ in range(64):
+            if fc <= fd:
+                b, d, fd = d, c, fc
+                c = b - ratio * (b - a)
+                fc = cls._distance(adaptor, c, p)
+            else:
+                a, c, fc = c, d, fd
+                d = a + ratio * (b - a)
+                fd = cls._distance(adaptor, d, p)
+        return c if fc <= fd else d
+
+    def foot(self, p: np.ndarray) -> tuple[float, np.ndarray | None]:
+        """(distance, unit tangent at the foot) of ``p``: OCCT's projection and a bracketed search
+        around the nearest sample (which finds the foot where the projection misses it: near a
+        cusp, beside a span where the curve stands still)."""
+        best, best_u, best_adaptor = np.inf, 0.0, None
+        pnt = gp_Pnt(*map(float, p))
+        for adaptor, geom, us, pts in self.edges:
+            dist = np.linalg.norm(pts - p, axis=-1)
+            ties = np.nonzero(dist <= dist.min() * (1.0 + 1e-9) + 1e-300)[0]   # a stationary span ties
+            cands = [us[0], us[-1]] + [self._bracketed(adaptor, us[max(k - 1, 0)], us[min(k + 1, len(us) - 1)], p)
+                                       for k in {int(ties[0]), int(ties[-1])}]
+            proj = GeomAPI_ProjectPointOnCurve(pnt, geom, us[0], us[-1])
+            if proj.NbPoints():
+                cands.append(proj.LowerDistanceParameter())
+            for u in cands:
+                d = pnt.Distance(adaptor.Value(float(u)))
+                if d < best:
+                    best, best_u, best_adaptor = d, float(u), adaptor
+        if best_adaptor is None:
+            return float(best), None
+        q, vec = gp_Pnt(), gp_Vec()
+        best_adaptor.D1(best_u, q, vec)
+        v = np.array([vec.X(), vec.Y(), vec.Z()])
+        return float(best), (v / np.linalg.norm(v) if np.linalg.norm(v) > 0 else None)
 
 
 def deviation(spec: CurveInput, shape: Any, spans: int | None = None) -> Deviation:
@@ -253,7 +316,9 @@ def deviation(spec: CurveInput, shape: Any, spans: int | None = None) -> Deviati
 
     The exact curve is sampled at ``_SAMPLES_PER_SPAN`` points per interpolation interval
     (or per vertex span), off the interpolation nodes (where a spline is exact by
-    construction); each sample is projected onto every edge (``GeomAPI_ProjectPointOnCurve``).
+    construction); each sample is projected onto every edge (``GeomAPI_ProjectPointOnCurve``,
+    and a bracketed search around the nearest of 257 samples per edge). The tangent angle is
+    skipped where the exact curve has no tangent (a cusp).
     """
     curve = spec.curve
     lo, hi = curve.domain
@@ -261,13 +326,13 @@ def deviation(spec: CurveInput, shape: Any, spans: int | None = None) -> Deviati
     m = _SAMPLES_PER_SPAN * n
     t = lo + (hi - lo) * (np.arange(m) + 0.5) / m
     pts, tan = curve.evaluate(t), curve.derivative(t, 1)
-    curves = _adaptors(shape)
+    chain = _EdgeChain(shape)
     worst_d, worst_a = 0.0, 0.0
-    for p, d in zip(pts, tan):
-        dist, tk = _foot(curves, p)
+    speed = np.linalg.norm(tan, axis=-1)
+    for p, d, norm in zip(pts, tan, speed):
+        dist, tk = chain.foot(p)
         worst_d = max(worst_d, dist)
-        norm = np.linalg.norm(d)
-        if tk is not None and norm > 0:
+        if tk is not None and norm > 1e-6 * speed.max():     # no tangent at a cusp
             c = abs(float(np.dot(d / norm, tk)))
             worst_a = max(worst_a, float(np.arctan2(np.linalg.norm(np.cross(d / norm, tk)), c)))
     return Deviation(worst_d, worst_a, int(m))

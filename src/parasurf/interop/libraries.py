@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .curves import CurveInput
+from .curves import KINDS, CurveInput
 
 __all__ = ["Call", "Build123d", "CadQuery", "LIBRARIES", "SweepMode"]
 
@@ -60,6 +60,8 @@ class Build123d:
     """build123d 0.12.0 (algebra mode)."""
 
     name = "build123d"
+    #: every input kind is exact (``BSpline`` takes poles, knots, degree and weights)
+    kinds = KINDS
 
     def __init__(self):
         import build123d
@@ -82,6 +84,9 @@ class Build123d:
             return [bd.Edge.make_ellipse(c.a, c.b, plane, a0, a1)]
         if spec.kind == "bezier":
             return [bd.Bezier(*pts)]
+        if spec.kind == "bspline":
+            weights = None if spec.weights is None else [float(w) for w in spec.weights]
+            return [bd.BSpline(pts, [float(k) for k in spec.knots], spec.degree, weights)]
         return [bd.Spline(*pts, periodic=spec.closed)]
 
     def code(self, spec: CurveInput, name: str) -> str:
@@ -99,6 +104,9 @@ class Build123d:
                     f"{_num(_deg(c.t1))})")
         if spec.kind == "bezier":
             return f"Bezier({p})"
+        if spec.kind == "bspline":
+            weights = "" if spec.weights is None else f", {name}_weights"
+            return f"BSpline({name}_poles, {name}_knots, {spec.degree}{weights})"
         return f"Spline(*{p}{', periodic=True' if spec.closed else ''})"
 
     def wire(self, specs: list[CurveInput]):
@@ -164,6 +172,8 @@ class CadQuery:
     """CadQuery 2.8.0: the fluent ``Workplane`` where it takes the input, else its free functions."""
 
     name = "cadquery"
+    #: no B-spline from poles in CadQuery 2.8 (``Edge.makeSpline`` interpolates): such a curve goes in as a spline
+    kinds = KINDS - {"bspline"}
 
     def __init__(self):
         import cadquery

@@ -235,24 +235,27 @@ def _curve_closed(curve) -> bool:
 
 
 @functools.singledispatch
-def _recipes(surface: Surface, n_points: int) -> list[_Recipe]:
-    """The constructions a CAD user would make for ``surface`` (none for patches and Coons surfaces)."""
+def _recipes(surface: Surface, convert: Callable) -> list[_Recipe]:
+    """The constructions a CAD user would make for ``surface`` (none for patches and Coons surfaces).
+
+    ``convert(curve)`` gives the library's :class:`~.curves.CurveInput` of a curve.
+    """
     return []
 
 
 @_recipes.register
-def _(surface: Revolution, n_points: int) -> list[_Recipe]:
+def _(surface: Revolution, convert: Callable) -> list[_Recipe]:
     profile = surface.profile
     ends = _ends(profile)
     size = _size_of(surface.grid(np.linspace(*profile.domain, 33), np.linspace(0, surface.angle, 9)))
     tol = DEFAULT_TOLERANCES.distance * size
     radial = ends - surface.axis_point
     radial = radial - np.outer(radial @ surface.axis_direction, surface.axis_direction)
-    specs = [curve_input(profile, n_points)]
+    specs = [convert(profile)]
     closed = _curve_closed(profile)
     if not closed and np.all(np.linalg.norm(radial, axis=-1) <= tol):
         # both ends on the axis: the profile and the axis bound the region a user revolves
-        specs.append(curve_input(Line(ends[1], ends[0])))
+        specs.append(convert(Line(ends[1], ends[0])))
         closed = True
     return [_Recipe("revolve", {"profile": specs}, closed,
                     {"axis_point": surface.axis_point, "axis_direction": surface.axis_direction,
@@ -260,30 +263,30 @@ def _(surface: Revolution, n_points: int) -> list[_Recipe]:
 
 
 @_recipes.register
-def _(surface: Sweep, n_points: int) -> list[_Recipe]:
+def _(surface: Sweep, convert: Callable) -> list[_Recipe]:
     placed = sweep_path(surface)
-    section = curve_input(placed.section, n_points)
+    section = convert(placed.section)
     closed = _curve_closed(placed.section)
     if surface.kind == "translation":
         return [_Recipe("extrude", {"profile": [section]}, closed, {"vector": surface.vector})]
     reach = float(np.max(np.linalg.norm(placed.section.evaluate(np.linspace(*placed.section.domain, 257))
                                         - placed.centre, axis=-1)))
-    return [_Recipe("sweep", {"section": [section], "path": [curve_input(placed.path, n_points)]}, closed, {},
+    return [_Recipe("sweep", {"section": [section], "path": [convert(placed.path)]}, closed, {},
                     PIPE_TOLERANCE, reach)]
 
 
 @_recipes.register
-def _(surface: Ruled, n_points: int) -> list[_Recipe]:
+def _(surface: Ruled, convert: Callable) -> list[_Recipe]:
     closed = _curve_closed(surface.c0) and _curve_closed(surface.c1)
-    return [_Recipe("loft", {"curve0": [curve_input(surface.c0, n_points)],
-                             "curve1": [curve_input(surface.c1, n_points)]}, closed, {})]
+    return [_Recipe("loft", {"curve0": [convert(surface.c0)],
+                             "curve1": [convert(surface.c1)]}, closed, {})]
 
 
 @_recipes.register
-def _(surface: Bilinear, n_points: int) -> list[_Recipe]:
+def _(surface: Bilinear, convert: Callable) -> list[_Recipe]:
     # ruled along u between its edges u = 0 and u = 1 (Sec. 6-7: a bilinear patch is a ruled surface)
-    return [_Recipe("loft", {"curve0": [curve_input(Line(surface.p00, surface.p01))],
-                             "curve1": [curve_input(Line(surface.p10, surface.p11))]}, False, {})]
+    return [_Recipe("loft", {"curve0": [convert(Line(surface.p00, surface.p01))],
+                             "curve1": [convert(Line(surface.p10, surface.p11))]}, False, {})]
 
 
 # ---------------------------------------------------------------------------
@@ -310,13 +313,13 @@ def _input_records(recipe: _Recipe, library) -> tuple[InputRecord, ...]:
 
 def _operations_of(recipe: _Recipe, library) -> list[Operation]:
     codes = {role: [library.code(spec, role) for spec in specs] for role, specs in recipe.roles.items()}
-    base = Operation(library.name, recipe.construction, "", kernel_tolerance=recipe.kernel_tolerance,
-                     reach=recipe.reach)
+    base = Operation(library.name, recipe.construction, f"{recipe.construction}(...)",
+                     kernel_tolerance=recipe.kernel_tolerance, reach=recipe.reach)
     try:
-        base.inputs = _input_records(recipe, library)
         calls = recipe.calls(library, codes)
+        base.inputs = _input_records(recipe, library)
     except Exception as exc:  # noqa: BLE001 - a library failure is a result
-        return [replace(base, call=f"{recipe.construction}(...)", error=_error_text(exc))]
+        return [replace(base, error=_error_text(exc))]
     out = []
     for options, call in calls:
         try:
@@ -350,11 +353,11 @@ def operations(surface: Surface, *, libraries=("build123d", "cadquery"), n_point
     unknown = [name for name in libraries if name not in LIBRARIES]
     if unknown:
         raise ValueError(f"libraries: expected names from {sorted(LIBRARIES)}, got {unknown}")
-    recipes = _recipes(surface, int(n_points))
     out = []
     for name in libraries:
         library = LIBRARIES[name]()
-        for recipe in recipes:
+        convert = functools.partial(curve_input, n_points=int(n_points), kinds=library.kinds)
+        for recipe in _recipes(surface, convert):
             out.extend(_operations_of(recipe, library))
     return out
 

@@ -29,7 +29,8 @@ _EDGE_SAMPLES = 65
 _GEOM_TOL = 1e-9
 #: relative change of two successive refinements that ends the quadrature
 _RTOL = 1e-13
-_MAX_PANELS = 4096
+#: cap on the quadrature points of one estimate (memory stays bounded: ~150 MB at the cap)
+_MAX_POINTS = 1 << 20
 
 
 def _rule(lo: float, hi: float, breaks, per_span: int) -> tuple[np.ndarray, np.ndarray]:
@@ -41,16 +42,24 @@ def _rule(lo: float, hi: float, breaks, per_span: int) -> tuple[np.ndarray, np.n
     return (mid + half * _NODES).ravel(), (half * _WEIGHTS).ravel()
 
 
-def _converge(estimate, panels: int = 2):
-    """Double the panels until two estimates agree to ``_RTOL`` (relative to the larger)."""
+def _converge(estimate, max_panels: int, panels: int = 2):
+    """Double the panels until two estimates (scalars or vectors) agree to ``_RTOL`` of their size."""
     old = estimate(panels)
-    while panels < _MAX_PANELS:
+    while 2 * panels <= max_panels:
         panels *= 2
         new = estimate(panels)
-        if np.all(np.abs(new - old) <= _RTOL * np.maximum(np.abs(new), 1e-300)):
+        if np.linalg.norm(new - old) <= _RTOL * max(float(np.linalg.norm(new)), 1e-300):
             return new
         old = new
     return old
+
+
+def _max_panels(points: int, spans: int) -> int:
+    """The most panels per span (a power of two, at least 2) keeping ``spans`` spans within ``points`` nodes."""
+    panels = 2
+    while 2 * panels * spans * len(_NODES) <= points:
+        panels *= 2
+    return panels
 
 
 def _size(points: np.ndarray) -> float:
@@ -86,7 +95,7 @@ def _cap_flux(surface: Surface, closed_first: bool, at: float, centre: np.ndarra
         tangent = d.Qu if closed_first else d.Qv
         return 0.5 * (w @ np.cross(q - centre, tangent))
 
-    area_vector = _converge(estimate)
+    area_vector = _converge(estimate, _max_panels(_MAX_POINTS, len(breaks) + 1))
     ends = surface.evaluate(np.array([lo, hi]), np.full(2, at)) if closed_first else \
         surface.evaluate(np.full(2, at), np.array([lo, hi]))
     area_vector = area_vector + 0.5 * np.cross(ends[1] - centre, ends[0] - centre)   # the closing chord
@@ -108,7 +117,8 @@ def _side_flux(surface: Surface, centre: np.ndarray) -> float:
         f = np.einsum("ijk,ijk->ij", q - centre, np.cross(d.Qu, d.Qv))
         return np.array(wu @ f @ wv)
 
-    return float(_converge(estimate))
+    spans = (len([b for b in bu if u0 < b < u1]) + 1) * (len([b for b in bv if v0 < b < v1]) + 1)
+    return float(_converge(estimate, _max_panels(int(np.sqrt(_MAX_POINTS / spans)), 1)))
 
 
 def reference_volume(surface: Surface) -> float | None:
