@@ -21,6 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import _validate as V
+from ._types import FloatArray
 from .base import Derivatives, Surface, TransformedSurface
 from .curves import Line
 from .differential import grid_curvature
@@ -78,19 +79,22 @@ _GL10 = np.polynomial.legendre.leggauss(10)
 _RECOGNITION_SAMPLES = 33
 
 
-def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[...,0]
+def _cross2(a: FloatArray, b: FloatArray) -> FloatArray:
+    out: FloatArray = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
-def _pt(p: np.ndarray) -> tuple[float, float]:
+def _pt(p: FloatArray) -> tuple[float, float]:
     return (float(p[0]), float(p[1]))
 
 
-def _as_xy(z: np.ndarray) -> np.ndarray:
-    return np.stack([z.real, z.imag], axis=-1)
+def _as_xy(z: Any) -> FloatArray:
+    out: FloatArray = np.stack([np.real(z), np.imag(z)], axis=-1)
+    return out
 
 
-def _gauss_panels(lo: float, hi: float, panels: int, rule=_GL16) -> tuple[np.ndarray, np.ndarray]:
+def _gauss_panels(lo: float, hi: float, panels: int,
+                  rule: tuple[FloatArray, FloatArray] = _GL16) -> tuple[FloatArray, FloatArray]:
     """Nodes and weights of the composite Gauss-Legendre rule on [lo, hi] (either order)."""
     x, w = rule
     edges = np.linspace(lo, hi, panels + 1)
@@ -106,7 +110,7 @@ class ChordFit(NamedTuple):
     """A polyline standing for a curve: ``points`` (n, 2) with the largest chord-to-curve
     distance measured, and rigorous-in-practice bounds of its area and length error."""
 
-    points: np.ndarray
+    points: FloatArray
     max_sagitta: float
     area_bound: float
     length_bound: float
@@ -188,7 +192,7 @@ class CurveSegment:
     length: float
     green: float
     edge: str = ""
-    evaluate: Callable[[np.ndarray], np.ndarray] = field(default=lambda t: np.zeros(t.shape + (2,)),
+    evaluate: Callable[[FloatArray], FloatArray] = field(default=lambda t: np.zeros(t.shape + (2,)),
                                                           repr=False, compare=False)
 
     @property
@@ -223,15 +227,16 @@ class CurveSegment:
 Segment = LineSegment | ArcSegment | CurveSegment
 
 
-def _distance_to_chords(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def _distance_to_chords(q: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
     d = b - a
     L = np.linalg.norm(d, axis=-1)
     with np.errstate(invalid="ignore", divide="ignore"):
         off = np.abs(_cross2(d, q - a)) / L
-    return np.where(L > 0, off, np.linalg.norm(q - a, axis=-1))
+    out: FloatArray = np.where(L > 0, off, np.linalg.norm(q - a, axis=-1))
+    return out
 
 
-def _chord_fit(p: np.ndarray, sag: np.ndarray) -> ChordFit:
+def _chord_fit(p: FloatArray, sag: FloatArray) -> ChordFit:
     """Bounds of a polyline against the curve: area between chord c and an arc of sagitta s is at
     most c s; the arc is at most sqrt(c^2 + 16 s^2) long (a convex arc within the chord's lens)."""
     c = np.linalg.norm(np.diff(p, axis=0), axis=-1)
@@ -240,7 +245,7 @@ def _chord_fit(p: np.ndarray, sag: np.ndarray) -> ChordFit:
     return ChordFit(p, float(sag.max(initial=0.0)), area, length)
 
 
-def _fit_arc(p: np.ndarray, tol: float) -> tuple[tuple[float, float], float, float, float] | None:
+def _fit_arc(p: FloatArray, tol: float) -> tuple[tuple[float, float], float, float, float] | None:
     """(center, radius, start angle, end angle) when the points ``p`` (n, 2) lie on one circle arc."""
     # three points a third apart: a closed circle has p[0] = p[-1]
     a, b, c = p[0], p[len(p) // 3], p[(2 * len(p)) // 3]
@@ -359,15 +364,17 @@ class _Param:
     def tau_range(self) -> tuple[float, float]:
         return (self.seam, self.seam + self.period) if self.closed else (self.w0, self.w1)
 
-    def to_w(self, tau: np.ndarray) -> np.ndarray:
-        tau = np.asarray(tau, dtype=float)
-        return np.where(tau > self.w1, tau - self.period, tau) if self.closed else tau
+    def to_w(self, tau: Any) -> FloatArray:
+        t: FloatArray = np.asarray(tau, dtype=float)
+        out: FloatArray = np.where(t > self.w1, t - self.period, t) if self.closed else t
+        return out
 
-    def to_tau(self, w: np.ndarray) -> np.ndarray:
-        w = np.asarray(w, dtype=float)
-        return np.where(w < self.seam, w + self.period, w) if self.closed else w
+    def to_tau(self, w: Any) -> FloatArray:
+        x: FloatArray = np.asarray(w, dtype=float)
+        out: FloatArray = np.where(x < self.seam, x + self.period, x) if self.closed else x
+        return out
 
-    def tau_breaks(self, w_breaks) -> np.ndarray:
+    def tau_breaks(self, w_breaks: Any) -> FloatArray:
         """Sorted tau breakpoints, ends included: the surface's w breaks and the wrap at w1."""
         inner = list(self.to_tau(np.asarray(w_breaks, dtype=float)))
         if self.closed and self.seam > self.w0:
@@ -389,18 +396,18 @@ class _Transposed(Surface):
         self.param_names = (base.param_names[1], base.param_names[0])
 
     @property
-    def domain(self):
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         du, dv = self.base.domain
         return (dv, du)
 
-    def _evaluate(self, u, v):
+    def _evaluate(self, u: FloatArray, v: FloatArray) -> FloatArray:
         return self.base._evaluate(v, u)
 
-    def _derivatives(self, u, v):
+    def _derivatives(self, u: FloatArray, v: FloatArray) -> Derivatives:
         d = self.base._derivatives(v, u)
         return Derivatives(d.Qv, d.Qu, d.Qvv, d.Quv, d.Quu)
 
-    def breakpoints(self):
+    def breakpoints(self) -> tuple[FloatArray, FloatArray]:
         bu, bv = self.base.breakpoints()
         return bv, bu
 
@@ -415,25 +422,24 @@ class _Restricted(Surface):
         self.param_names = base.param_names
 
     @property
-    def domain(self):
-        d = list(self.base.domain)
-        d[self.axis] = self.sub_range
-        return tuple(d)
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        du, dv = self.base.domain
+        return (self.sub_range, dv) if self.axis == 0 else (du, self.sub_range)
 
-    def _evaluate(self, u, v):
+    def _evaluate(self, u: FloatArray, v: FloatArray) -> FloatArray:
         return self.base._evaluate(u, v)
 
-    def _derivatives(self, u, v):
+    def _derivatives(self, u: FloatArray, v: FloatArray) -> Derivatives:
         return self.base._derivatives(u, v)
 
-    def breakpoints(self):
+    def breakpoints(self) -> tuple[FloatArray, FloatArray]:
         both = list(self.base.breakpoints())
         lo, hi = self.sub_range
         inner = np.asarray(both[self.axis], dtype=float)
         both[self.axis] = inner[(inner > lo) & (inner < hi)]
         return both[0], both[1]
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"face of {self.base!r} over {self.param_names[self.axis]} in {self.sub_range}"
 
 
@@ -448,7 +454,7 @@ class _Scan(NamedTuple):
     bend_sign: float   # sign of the mean curvature H over the surface (0: planar)
 
 
-def _grid(surface: Surface, samples: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+def _grid(surface: Surface, samples: tuple[int, int]) -> tuple[FloatArray, FloatArray]:
     (u0, u1), (w0, w1) = surface.domain
     return np.linspace(u0, u1, samples[0]), np.linspace(w0, w1, samples[1])
 
@@ -468,11 +474,12 @@ def _scan(surface: Surface, samples: tuple[int, int]) -> _Scan:
     return _Scan(kmax, (float(us[i]), float(ws[j])), kmax * size * size, size, bend)
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+def _unit(v: FloatArray) -> FloatArray:
+    out: FloatArray = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    return out
 
 
-def _normal_derivatives(d: Derivatives, nh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _normal_derivatives(d: Derivatives, nh: FloatArray) -> tuple[FloatArray, FloatArray]:
     """n_u, n_w of the unit normal by Weingarten's equations (from the first and second forms)."""
     E = np.sum(d.Qu * d.Qu, axis=-1)[..., None]
     F = np.sum(d.Qu * d.Qv, axis=-1)[..., None]
@@ -487,12 +494,12 @@ def _normal_derivatives(d: Derivatives, nh: np.ndarray) -> tuple[np.ndarray, np.
 
 
 class _Neutral(NamedTuple):
-    point: np.ndarray
-    Qu: np.ndarray
-    Qw: np.ndarray
+    point: FloatArray
+    Qu: FloatArray
+    Qw: FloatArray
 
 
-def _neutral(surface: Surface, u, w, offset: float) -> _Neutral:
+def _neutral(surface: Surface, u: Any, w: Any, offset: float) -> _Neutral:
     """Point and first derivatives of the surface moved by ``offset`` along its unit normal.
 
     Where the normal is undefined (an apex, a collapsed edge) it is taken, with n_w, at the middle
@@ -512,7 +519,7 @@ def _neutral(surface: Surface, u, w, offset: float) -> _Neutral:
     return _Neutral(p + offset * nh, d.Qu + offset * n_u, d.Qv + offset * n_w)
 
 
-def _unit_normal(d: Derivatives) -> np.ndarray:
+def _unit_normal(d: Derivatives) -> FloatArray:
     """n / |n|, n = Q_u x Q_w (Eq. 6-13); NaN where |n| <= 1e-10 (|Q_u|^2 + |Q_w|^2) (an apex, a
     collapsed edge: there the cross product is rounding noise and its direction meaningless)."""
     n = np.cross(d.Qu, d.Qv)
@@ -522,7 +529,7 @@ def _unit_normal(d: Derivatives) -> np.ndarray:
         return np.where(size > 1e-10 * scale, n / size, np.nan)
 
 
-def _normal_jets(d: Derivatives) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _normal_jets(d: Derivatives) -> tuple[FloatArray, FloatArray, FloatArray]:
     nh = _unit_normal(d)
     with np.errstate(invalid="ignore", divide="ignore"):
         n_u, n_w = _normal_derivatives(d, nh)
@@ -560,7 +567,7 @@ class _Development:
     bound = DEFAULT_FLAT_TOLERANCES.closed_form
     error = 0.0
 
-    def __init__(self, u_range: tuple[float, float], param: _Param, breaks: np.ndarray, extent: float,
+    def __init__(self, u_range: tuple[float, float], param: _Param, breaks: FloatArray, extent: float,
                  tol: FlatTolerances):
         self.u_range = u_range
         self.param = param
@@ -570,19 +577,19 @@ class _Development:
         #: the u-line the pattern is laid out from (closed forms: the middle)
         self.u_d = 0.5 * (u_range[0] + u_range[1])
 
-    def points(self, u, tau) -> np.ndarray:
+    def points(self, u: Any, tau: Any) -> FloatArray:
         """Pattern points (..., 2) at broadcast (u, tau)."""
         raise NotImplementedError
 
-    def jacobian(self, u, tau) -> tuple[np.ndarray, np.ndarray]:
+    def jacobian(self, u: Any, tau: Any) -> tuple[FloatArray, FloatArray]:
         """(P_u, P_tau), each (..., 2)."""
         raise NotImplementedError
 
-    def inverse(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def inverse(self, xy: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(u, tau) of pattern points ``xy`` (n, 2); NaN outside the pattern."""
         raise NotImplementedError
 
-    def edge(self, u: float, ta: float, tb: float, name: str) -> list:
+    def edge(self, u: float, ta: float, tb: float, name: str) -> list[Segment]:
         """The developed edge u = const from tau = ta to tb: a LINE, an ARC or a curve (or nothing: an apex)."""
         t = np.linspace(ta, tb, _RECOGNITION_SAMPLES)
         p = self.points(np.full_like(t, u), t)
@@ -607,11 +614,11 @@ class _Development:
         return CurveSegment(float(ta), float(tb), abs(length), green, name,
                             functools.partial(self._edge_points, u))
 
-    def _edge_points(self, u: float, t: np.ndarray) -> np.ndarray:
+    def _edge_points(self, u: float, t: FloatArray) -> FloatArray:
         t = np.asarray(t, dtype=float)
         return self.points(np.full_like(t, u), t)
 
-    def ruling(self, tau: float, ua: float, ub: float, name: str) -> list:
+    def ruling(self, tau: float, ua: float, ub: float, name: str) -> list[LineSegment]:
         p = self.points(np.array([ua, ub]), np.array([tau, tau]))
         if np.linalg.norm(p[1] - p[0]) <= self.tol.straight * self.extent:
             return []
@@ -630,7 +637,7 @@ class _LineRevolution(_Development):
 
     method = "closed form: revolved line (Eq. 6-1, 6-9)"
 
-    def __init__(self, p1: np.ndarray, p2: np.ndarray, axis_point: np.ndarray, axis: np.ndarray,
+    def __init__(self, p1: FloatArray, p2: FloatArray, axis_point: FloatArray, axis: FloatArray,
                  param: _Param, extent: float, tol: FlatTolerances):
         super().__init__((0.0, 1.0), param, param.tau_breaks([]), extent, tol)
         h1, h2 = (p1 - axis_point) @ axis, (p2 - axis_point) @ axis
@@ -641,19 +648,19 @@ class _LineRevolution(_Development):
         self.kind = "rectangle" if self.cylinder else "annular sector"
         self.bound = tol.closed_form
 
-    def _R(self, t):
+    def _R(self, t: Any) -> FloatArray:
         return self.s * (self.rho1 + self.drho * np.asarray(t, dtype=float)) / abs(self.drho)
 
-    def _psi(self, tau):
+    def _psi(self, tau: Any) -> FloatArray:
         return (np.asarray(tau, dtype=float) - self.param.tau_range[0]) * self.drho / self.s
 
-    def points(self, u, tau):
+    def points(self, u: Any, tau: Any) -> FloatArray:
         u, tau = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(tau, dtype=float))
         if self.cylinder:
             return np.stack([self.s * u, self.rho1 * (tau - self.param.tau_range[0])], axis=-1)
         return _as_xy(self._R(u) * np.exp(1j * self._psi(tau)))
 
-    def jacobian(self, u, tau):
+    def jacobian(self, u: Any, tau: Any) -> tuple[FloatArray, FloatArray]:
         u, tau = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(tau, dtype=float))
         if self.cylinder:
             one = np.ones_like(u)
@@ -661,7 +668,7 @@ class _LineRevolution(_Development):
         e = np.exp(1j * self._psi(tau))
         return (_as_xy(math.copysign(self.s, self.drho) * e), _as_xy(1j * self._R(u) * self.drho / self.s * e))
 
-    def inverse(self, xy):
+    def inverse(self, xy: FloatArray) -> tuple[FloatArray, FloatArray]:
         xy = np.asarray(xy, dtype=float)
         ts = self.param.tau_range[0]
         if self.cylinder:
@@ -672,7 +679,7 @@ class _LineRevolution(_Development):
         t_apex = -self.rho1 / self.drho
         return t_apex + np.abs(z) * math.copysign(1.0, self.drho) / self.s, ts + psi * self.s / self.drho
 
-    def edge(self, u, ta, tb, name):
+    def edge(self, u: float, ta: float, tb: float, name: str) -> list[Segment]:
         if self.cylinder:
             x = self.s * u
             return [LineSegment((x, self.rho1 * (ta - self.param.tau_range[0])),
@@ -687,7 +694,7 @@ class _AngleTable:
     """phi(tau) = integral of rate(tau) from tau0: composite 16-point Gauss-Legendre, tabulated at
     panel edges and completed by one partial panel for any tau (rate smooth on each piece)."""
 
-    def __init__(self, rate: Callable[[np.ndarray], np.ndarray], breaks: np.ndarray, panels: int):
+    def __init__(self, rate: Callable[[FloatArray], FloatArray], breaks: FloatArray, panels: int):
         self.rate = rate
         self.edges = np.concatenate([np.linspace(a, b, panels + 1)[:-1] for a, b in zip(breaks[:-1], breaks[1:])]
                                     + [breaks[-1:]])
@@ -697,16 +704,17 @@ class _AngleTable:
         inc = half * (rate(nodes.ravel()).reshape(nodes.shape) @ w)
         self.values = np.concatenate([[0.0], np.cumsum(inc)])
 
-    def __call__(self, tau) -> np.ndarray:
+    def __call__(self, tau: Any) -> FloatArray:
         tau = np.asarray(tau, dtype=float)
         k = np.clip(np.searchsorted(self.edges, tau, side="right") - 1, 0, len(self.edges) - 2)
         p = self.edges[k]
         x, w = _GL16
         half = 0.5 * (tau - p)
         nodes = p[..., None] + half[..., None] * (1.0 + x)
-        return self.values[k] + half * (self.rate(nodes.reshape(-1)).reshape(nodes.shape) @ w)
+        out: FloatArray = self.values[k] + half * (self.rate(nodes.reshape(-1)).reshape(nodes.shape) @ w)
+        return out
 
-    def solve(self, target: np.ndarray) -> np.ndarray:
+    def solve(self, target: FloatArray) -> FloatArray:
         """tau with phi(tau) = target (rate > 0): Newton from the tabulated values."""
         target = np.asarray(target, dtype=float)
         tau = np.interp(target, self.values, self.edges)
@@ -715,7 +723,8 @@ class _AngleTable:
             tau = np.clip(tau - step, self.edges[0], self.edges[-1])
             if np.all(np.abs(step) <= 1e-15 * (1.0 + np.abs(tau))):
                 break
-        return tau
+        out: FloatArray = tau
+        return out
 
 
 class _EllipticConeDev(_Development):
@@ -738,24 +747,24 @@ class _EllipticConeDev(_Development):
         self.error = float(abs(self.table.values[-1] - coarse.values[-1]))
         self.bound = tol.closed_form
 
-    def _v(self, w):
+    def _v(self, w: FloatArray) -> tuple[FloatArray, FloatArray, float]:
         return self.a * np.cos(w), self.b * np.sin(w), self.c
 
-    def _l(self, w):
+    def _l(self, w: FloatArray) -> FloatArray:
         x, y, z = self._v(w)
         return np.sqrt(x * x + y * y + z * z)
 
-    def _rate(self, tau):
+    def _rate(self, tau: FloatArray) -> FloatArray:
         w = self.param.to_w(tau)
         a, b, c = self.a, self.b, self.c
         cw, sw = np.cos(w), np.sin(w)
         return np.sqrt((b * c * cw) ** 2 + (a * c * sw) ** 2 + (a * b) ** 2) / ((a * cw) ** 2 + (b * sw) ** 2 + c * c)
 
-    def points(self, u, tau):
+    def points(self, u: Any, tau: Any) -> FloatArray:
         u, tau = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(tau, dtype=float))
         return _as_xy(u * self._l(self.param.to_w(tau)) * np.exp(1j * self.table(tau)))
 
-    def jacobian(self, u, tau):
+    def jacobian(self, u: Any, tau: Any) -> tuple[FloatArray, FloatArray]:
         u, tau = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(tau, dtype=float))
         w = self.param.to_w(tau)
         l = self._l(w)
@@ -763,7 +772,7 @@ class _EllipticConeDev(_Development):
         e = np.exp(1j * self.table(tau))
         return _as_xy(l * e), _as_xy(u * (dl + 1j * l * self._rate(tau)) * e)
 
-    def inverse(self, xy):
+    def inverse(self, xy: FloatArray) -> tuple[FloatArray, FloatArray]:
         xy = np.asarray(xy, dtype=float)
         z = xy[..., 0] + 1j * xy[..., 1]
         mid = 0.5 * self.table.values[-1]
@@ -775,11 +784,11 @@ class _Jets(NamedTuple):
     """Along the directrix u = u_d at tau: |r|, d|r|/dtau, the ruling's turning rate Phi' in the
     tangent plane, and the directrix tangent D' split along the ruling (a) and across it (b)."""
 
-    rlen: np.ndarray
-    drlen: np.ndarray
-    dphi: np.ndarray
-    a: np.ndarray
-    b: np.ndarray
+    rlen: FloatArray
+    drlen: FloatArray
+    dphi: FloatArray
+    a: FloatArray
+    b: FloatArray
 
 
 class _RuledDev(_Development):
@@ -798,7 +807,7 @@ class _RuledDev(_Development):
 
     kind = "ruled"
 
-    def __init__(self, view: Surface, param: _Param, breaks: np.ndarray, offset: float, extent: float,
+    def __init__(self, view: Surface, param: _Param, breaks: FloatArray, offset: float, extent: float,
                  tol: FlatTolerances):
         super().__init__(view.domain[0], param, breaks, extent, tol)
         self.view = view
@@ -822,7 +831,7 @@ class _RuledDev(_Development):
         raise ValueError("surface: no u-line crosses every ruling (Q_w parallel to Q_u or zero along each); "
                          "cannot choose a directrix")
 
-    def jets(self, tau: np.ndarray) -> _Jets:
+    def jets(self, tau: FloatArray) -> _Jets:
         tau = np.asarray(tau, dtype=float)
         w = self.param.to_w(tau)
         d = self.view.derivatives(np.full_like(w, self.u_d), w)
@@ -836,7 +845,7 @@ class _RuledDev(_Development):
         return _Jets(rlen, np.sum(d.Quv * rh, -1), np.sum(d.Quv * m, -1) / rlen,
                      np.sum(dw * rh, -1), np.sum(dw * m, -1))
 
-    def _local(self, p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _local(self, p: FloatArray, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Phi(q) - Phi(p) and Z(q) - Z(p) with Phi(p) = 0, for arrays of intervals [p, q]."""
         x, wt = _GL10
         half = 0.5 * (q - p)
@@ -850,7 +859,7 @@ class _RuledDev(_Development):
         rate = (j.a[:k * m] + 1j * j.b[:k * m]).reshape(k, m) * np.exp(1j * phi_t)
         return half * (dphi_t @ wt), half * (rate @ wt)
 
-    def _table(self, panels: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _table(self, panels: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         br = self.breaks
         edges = np.concatenate([np.linspace(a, b, panels + 1)[:-1] for a, b in zip(br[:-1], br[1:])] + [br[-1:]])
         dphi, dz = self._local(edges[:-1], edges[1:])
@@ -872,7 +881,7 @@ class _RuledDev(_Development):
         self.edges, self.phi, self.z = prev
         self.error = err / scale
 
-    def state(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def state(self, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Phi and Z (complex) at tau (any shape)."""
         tau = np.asarray(tau, dtype=float)
         # grids repeat each tau many times: integrate once per distinct value
@@ -883,13 +892,13 @@ class _RuledDev(_Development):
         z = self.z[k] + np.exp(1j * self.phi[k]) * dz
         return phi[back].reshape(tau.shape), z[back].reshape(tau.shape)
 
-    def points(self, u, tau):
+    def points(self, u: Any, tau: Any) -> FloatArray:
         u, tau = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(tau, dtype=float))
         phi, z = self.state(tau)
         rlen = self.jets(tau.ravel()).rlen.reshape(tau.shape)
         return _as_xy(z + (u - self.u_d) * rlen * np.exp(1j * phi))
 
-    def jacobian(self, u, tau):
+    def jacobian(self, u: Any, tau: Any) -> tuple[FloatArray, FloatArray]:
         u, tau = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(tau, dtype=float))
         phi, _ = self.state(tau)
         j = _Jets(*(x.reshape(tau.shape) for x in self.jets(tau.ravel())))
@@ -897,7 +906,7 @@ class _RuledDev(_Development):
         p_tau = (j.a + 1j * j.b) * e + (u - self.u_d) * (j.drlen + 1j * j.rlen * j.dphi) * e
         return _as_xy(j.rlen * e), _as_xy(p_tau)
 
-    def inverse(self, xy):
+    def inverse(self, xy: FloatArray) -> tuple[FloatArray, FloatArray]:
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         z = xy[:, 0] + 1j * xy[:, 1]
         grid = np.unique(np.concatenate([self.edges, 0.5 * (self.edges[:-1] + self.edges[1:])]))
@@ -907,12 +916,13 @@ class _RuledDev(_Development):
         g, u_g = rel.imag, self.u_d + rel.real / r_g[None, :]
         return self._refine_inverse(z, grid, g, u_g)
 
-    def _across(self, z: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _across(self, z: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
         phi, zz = self.state(tau)
         rel = (z - zz) * np.exp(-1j * phi)
         return rel.imag, self.u_d + rel.real / self.jets(tau).rlen
 
-    def _refine_inverse(self, z, grid, g, u_g):
+    def _refine_inverse(self, z: Any, grid: FloatArray, g: FloatArray,
+                        u_g: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Bracket the ruling through each point on the grid, then Illinois false position."""
         u0, u1 = self.u_range
         slack = 1e-9 * (u1 - u0)
@@ -950,18 +960,21 @@ def _closed_form(surface: Surface, offset: float, param: _Param, extent: float,
 
 
 @_closed_form.register
-def _(surface: Revolution, offset, param, extent, tol):
+def _(surface: Revolution, offset: float, param: _Param, extent: float,
+      tol: FlatTolerances) -> _Development | None:
     return _revolved_line(surface.profile, surface, offset, param, extent, tol)
 
 
 @_closed_form.register
-def _(surface: EllipticCone, offset, param, extent, tol):
+def _(surface: EllipticCone, offset: float, param: _Param, extent: float,
+      tol: FlatTolerances) -> _Development | None:
     # the offset of an elliptic cone is not a cone: its rulings no longer meet in one point
     return _EllipticConeDev(surface, param, extent, tol) if offset == 0.0 else None
 
 
 @_closed_form.register
-def _(surface: TransformedSurface, offset, param, extent, tol):
+def _(surface: TransformedSurface, offset: float, param: _Param, extent: float,
+      tol: FlatTolerances) -> _Development | None:
     # a rigid motion keeps lengths and the parameters: the base's pattern is this one's
     return _closed_form(surface.base, offset, param, extent, tol) if is_rigid(surface.matrix) else None
 
@@ -973,7 +986,8 @@ def _revolved_line(profile: Any, surface: Revolution, offset: float, param: _Par
 
 
 @_revolved_line.register
-def _(profile: Line, surface, offset, param, extent, tol):
+def _(profile: Line, surface: Revolution, offset: float, param: _Param, extent: float,
+      tol: FlatTolerances) -> _Development | None:
     a0, c = surface.axis_point, surface.axis_direction
     p1, p2 = profile.p1, profile.p2
     if offset:
@@ -994,7 +1008,7 @@ def _(profile: Line, surface, offset, param, extent, tol):
     return _LineRevolution(p1, p2, a0, c, param, extent, tol)
 
 
-def _radial(p: np.ndarray, a0: np.ndarray, c: np.ndarray) -> np.ndarray:
+def _radial(p: FloatArray, a0: FloatArray, c: FloatArray) -> FloatArray:
     w = p - a0
     return w - (w @ c) * c
 
@@ -1028,11 +1042,11 @@ def _closes_up(dev: _Development) -> bool:
     return bool(np.max(np.linalg.norm(gap, axis=-1)) <= dev.tol.straight * dev.extent)
 
 
-def _outline(dev: _Development, names: _EdgeNames, closed_up: bool) -> tuple:
+def _outline(dev: _Development, names: _EdgeNames, closed_up: bool) -> tuple[Segment, ...]:
     """The outline, counter-clockwise: ruling at the start, edge u1, ruling at the end, edge u0 (the
     rulings left out when the pattern closes up: then edge u1 and edge u0 are loops of their own)."""
     (u0, u1), br = dev.u_range, dev.breaks
-    segs = [] if closed_up else dev.ruling(br[0], u0, u1, names.w_start)
+    segs: list[Segment] = [] if closed_up else list(dev.ruling(br[0], u0, u1, names.w_start))
     for a, b in zip(br[:-1], br[1:]):
         segs += dev.edge(u1, a, b, names.u_end)
     segs += [] if closed_up else dev.ruling(br[-1], u1, u0, names.w_end)
@@ -1041,7 +1055,7 @@ def _outline(dev: _Development, names: _EdgeNames, closed_up: bool) -> tuple:
     return tuple(segs)
 
 
-def _piece_kind(view: Surface, u_d: float, w: np.ndarray, size: float) -> str:
+def _piece_kind(view: Surface, u_d: float, w: FloatArray, size: float) -> str:
     """planar / cylindrical / conical (the rulings meet in one point) / tangent developable."""
     (u0, u1), _ = view.domain
     us = np.linspace(u0, u1, 5)
@@ -1098,7 +1112,7 @@ def _rel(a: float, b: float) -> float:
 
 
 def _edge_lengths(view: Surface, dev: _Development, offset: float, names: _EdgeNames,
-                  outline: tuple, size: float, closed_up: bool) -> tuple[EdgeLength, ...]:
+                  outline: tuple[Segment, ...], size: float, closed_up: bool) -> tuple[EdgeLength, ...]:
     """Every boundary edge's length on the neutral surface (quadrature) and in the pattern."""
     (u0, u1), br = dev.u_range, dev.breaks
     surface_len = {}
@@ -1120,11 +1134,12 @@ def _edge_lengths(view: Surface, dev: _Development, offset: float, names: _EdgeN
     return tuple(out)
 
 
-def _ruling_lengths(view: Surface, dev: _Development, offset: float, taus: np.ndarray) -> np.ndarray:
+def _ruling_lengths(view: Surface, dev: _Development, offset: float, taus: FloatArray) -> FloatArray:
     u, wt = _gauss_panels(*dev.u_range, 2)
     uu, tt = np.meshgrid(u, taus, indexing="ij")
     qu = _neutral(view, uu, dev.param.to_w(tt), offset).Qu
-    return wt @ np.linalg.norm(qu, axis=-1)
+    out: FloatArray = wt @ np.linalg.norm(qu, axis=-1)
+    return out
 
 
 def _surface_area(view: Surface, dev: _Development, offset: float) -> float:
@@ -1162,7 +1177,8 @@ def _metric(view: Surface, dev: _Development, offset: float, samples: tuple[int,
     return float(err), strain
 
 
-def _prove(view: Surface, dev: _Development, offset: float, scan: _Scan, names: _EdgeNames, outline: tuple,
+def _prove(view: Surface, dev: _Development, offset: float, scan: _Scan, names: _EdgeNames,
+           outline: tuple[Segment, ...],
            closed_up: bool, samples: tuple[int, int], tol: FlatTolerances) -> FlatProof:
     edges = _edge_lengths(view, dev, offset, names, outline, scan.size, closed_up)
     taus = np.linspace(*dev.param.tau_range, samples[1])
@@ -1222,9 +1238,9 @@ class FlatPattern:
 
     kind: str
     method: str
-    outline: tuple
-    rulings: tuple
-    pieces: tuple
+    outline: tuple[Segment, ...]
+    rulings: tuple[LineSegment, ...]
+    pieces: tuple[Piece, ...]
     proof: FlatProof
     thickness: float
     kfactor: float
@@ -1258,7 +1274,7 @@ class FlatPattern:
         pts = np.concatenate([s.points(1e-4 * max(self.perimeter, 1e-300)).points for s in self.outline])
         return (float(pts[:, 0].min()), float(pts[:, 1].min()), float(pts[:, 0].max()), float(pts[:, 1].max()))
 
-    def _view_params(self, u, w) -> tuple[np.ndarray, np.ndarray]:
+    def _view_params(self, u: Any, w: Any) -> tuple[FloatArray, FloatArray]:
         (u0, u1), (w0, w1) = self.domain
         u = V.parameter(self.param_names[0], u, u0, u1)
         w = V.parameter(self.param_names[1], w, w0, w1)
@@ -1266,17 +1282,17 @@ class FlatPattern:
         uv, wv = (w, u) if self.transposed else (u, w)
         return uv, self.development.param.to_tau(wv)
 
-    def map(self, u, w) -> np.ndarray:
+    def map(self, u: Any, w: Any) -> FloatArray:
         """Pattern points (x, y), shape ``broadcast(u, w) + (2,)``, of the surface points Q(u, w)."""
         return self.development.points(*self._view_params(u, w))
 
-    def jacobian(self, u, w) -> tuple[np.ndarray, np.ndarray]:
+    def jacobian(self, u: Any, w: Any) -> tuple[FloatArray, FloatArray]:
         """d(x, y)/du and d(x, y)/dw, each ``broadcast(u, w) + (2,)``."""
         uv, tau = self._view_params(u, w)
         pu, pt = self.development.jacobian(uv, tau)
         return (pt, pu) if self.transposed else (pu, pt)
 
-    def inverse(self, xy) -> tuple[np.ndarray, np.ndarray]:
+    def inverse(self, xy: Any) -> tuple[FloatArray, FloatArray]:
         """Surface parameters (u, w) of pattern points ``xy`` (n, 2); NaN where a point is off the pattern."""
         xy = V.finite_array("xy", xy, last=2).reshape(-1, 2)
         uv, tau = self.development.inverse(xy)
@@ -1314,7 +1330,7 @@ class Developability:
     reason: str
 
 
-def developability(surface: Surface, samples=(33, 33),
+def developability(surface: Surface, samples: Any = (33, 33),
                    tolerances: FlatTolerances = DEFAULT_FLAT_TOLERANCES) -> Developability:
     """Scan K over a ``samples`` grid and decide whether ``surface`` is developable (Sec. 6-8, Eq. 6-48)."""
     if not isinstance(surface, Surface):
@@ -1325,7 +1341,7 @@ def developability(surface: Surface, samples=(33, 33),
     return Developability(ok, scan.max_abs_K, scan.at, scan.K_size2, scan.size, tolerances.developable, reason)
 
 
-def _check_samples(samples) -> tuple[int, int]:
+def _check_samples(samples: Any) -> tuple[int, int]:
     try:
         nu, nw = samples
     except (TypeError, ValueError):
@@ -1354,7 +1370,7 @@ def _ruling_view(surface: Surface, size: float, tol: FlatTolerances) -> tuple[Su
                      f"along ({type(surface).__name__})")
 
 
-def _seam_param(view: Surface, seam, size: float) -> _Param:
+def _seam_param(view: Surface, seam: Any, size: float) -> _Param:
     (w0, w1) = view.domain[1]
     closed = _closed_in_w(view, size)
     name = view.param_names[1]
@@ -1369,7 +1385,7 @@ def _seam_param(view: Surface, seam, size: float) -> _Param:
     return _Param(w0, w1, w0 if s == w1 else s, closed)
 
 
-def _neutral_offset(bend: float, thickness, kfactor) -> tuple[float, float, float]:
+def _neutral_offset(bend: float, thickness: Any, kfactor: Any) -> tuple[float, float, float]:
     t = V.scalar("thickness", thickness, nonnegative=True)
     k = V.scalar("kfactor", kfactor, nonnegative=True)
     if k > 1.0:
@@ -1379,8 +1395,9 @@ def _neutral_offset(bend: float, thickness, kfactor) -> tuple[float, float, floa
     return t, k, -bend * k * t
 
 
-def develop(surface: Surface, *, samples=(33, 33), kfactor=DEFAULT_KFACTOR, thickness=0.0, strain_ok: bool = False,
-            seam=None, rulings: int = 24, tolerances: FlatTolerances = DEFAULT_FLAT_TOLERANCES) -> FlatPattern:
+def develop(surface: Surface, *, samples: Any = (33, 33), kfactor: Any = DEFAULT_KFACTOR, thickness: Any = 0.0,
+            strain_ok: bool = False, seam: Any = None, rulings: int = 24,
+            tolerances: FlatTolerances = DEFAULT_FLAT_TOLERANCES) -> FlatPattern:
     """Develop a surface with K = 0 into the plane, and prove the development (Sec. 6-8).
 
     Parameters
@@ -1456,7 +1473,7 @@ def develop(surface: Surface, *, samples=(33, 33), kfactor=DEFAULT_KFACTOR, thic
                        surface.param_names, surface.domain, transposed, dev)
 
 
-def develop_faces(surface: Surface, **options) -> list[FlatPattern]:
+def develop_faces(surface: Surface, **options: Any) -> list[FlatPattern]:
     """Develop each face of a surface whose faces meet along curves across the rulings.
 
     A revolved polyline (Fig. 6-4) or a swept polygon (Ex. 6-6) has creases that are not rulings:

@@ -73,9 +73,9 @@ class PatternRecord:
     offset: float
     seam: float | None
     transposed: bool
-    outline: dict
+    outline: dict[str, int]
     bend_lines: int
-    pieces: tuple
+    pieces: tuple[flat.Piece, ...]
     proof: flat.FlatProof
     dxf_check: Any
 
@@ -146,7 +146,7 @@ def _prepare(outdir: Path) -> None:
         raise UserError(f"{outdir}: not a folder")
 
 
-def run_flat(scripts, outdir, options: FlatOptions | None = None) -> dict:
+def run_flat(scripts: Any, outdir: Any, options: FlatOptions | None = None) -> dict[str, Any]:
     """Load every script (all before anything is written), develop and write; returns the report dict."""
     from . import pipeline
 
@@ -164,7 +164,7 @@ def run_flat(scripts, outdir, options: FlatOptions | None = None) -> dict:
     return report
 
 
-def _report(records: list[FlatRecord], options: FlatOptions) -> dict:
+def _report(records: list[FlatRecord], options: FlatOptions) -> dict[str, Any]:
     count = {s: sum(r.status is s for r in records) for s in FlatStatus}
     patterns = sum(len(r.patterns) for r in records)
     ok = count[FlatStatus.FAILED] == 0 and patterns > 0
@@ -192,16 +192,17 @@ def _clean(value: Any) -> Any:
     return value
 
 
-def to_json(report: dict) -> str:
+def to_json(report: dict[str, Any]) -> str:
     return json.dumps(report, indent=2, allow_nan=False) + "\n"
 
 
 # ---------------------------------------------------------------------------
 # the command line
 # ---------------------------------------------------------------------------
-def add_parser(sub, parser_class=argparse.ArgumentParser) -> argparse.ArgumentParser:
+def add_parser(sub: Any) -> argparse.ArgumentParser:
     """Add the ``flat`` sub-command to ``sub`` (an argparse sub-parsers object)."""
-    f = sub.add_parser("flat", help="flat patterns (DXF, SVG, flat.json) of the developable parts")
+    f: argparse.ArgumentParser = sub.add_parser(
+        "flat", help="flat patterns (DXF, SVG, flat.json) of the developable parts")
     f.add_argument("scripts", nargs="+", metavar="PART.py", help="part script(s)")
     f.add_argument("-o", "--output", default="out", metavar="DIR", help="output folder (default: out)")
     f.add_argument("--kfactor", type=_fraction, default=flat.DEFAULT_KFACTOR, metavar="K",
@@ -253,7 +254,7 @@ def _positive(text: str) -> float:
     return x
 
 
-def _summary_lines(report: dict) -> list[str]:
+def _summary_lines(report: dict[str, Any]) -> list[str]:
     lines = []
     for p in report["parts"]:
         if not p["patterns"]:

@@ -67,7 +67,7 @@ class DxfCheck:
     path: str
     unit: str
     insunits: int
-    cut_entities: dict
+    cut_entities: dict[str, int]
     bend_lines: int
     texts: tuple[str, ...]
     closed: bool
@@ -105,13 +105,13 @@ def _add_cut(segment: Any, msp: Any, chord: float, spline: bool) -> _Budget:
 
 
 @_add_cut.register
-def _(segment: LineSegment, msp, chord, spline):
+def _(segment: LineSegment, msp: Any, chord: float, spline: bool) -> _Budget:
     msp.add_line(segment.start, segment.end, dxfattribs={"layer": "CUT"})
     return _Budget(0.0, 0.0, 0.0)
 
 
 @_add_cut.register
-def _(segment: ArcSegment, msp, chord, spline):
+def _(segment: ArcSegment, msp: Any, chord: float, spline: bool) -> _Budget:
     if abs(segment.end_angle - segment.start_angle) >= 2.0 * math.pi * (1.0 - 1e-12):
         msp.add_circle(segment.center, segment.radius, dxfattribs={"layer": "CUT"})   # a whole loop
         return _Budget(0.0, 0.0, 0.0)
@@ -122,7 +122,7 @@ def _(segment: ArcSegment, msp, chord, spline):
 
 
 @_add_cut.register
-def _(segment: CurveSegment, msp, chord, spline):
+def _(segment: CurveSegment, msp: Any, chord: float, spline: bool) -> _Budget:
     fit = segment.points(chord)
     pts = [(float(x), float(y)) for x, y in fit.points]
     if spline:
@@ -132,10 +132,11 @@ def _(segment: CurveSegment, msp, chord, spline):
     return _Budget(fit.area_bound, fit.length_bound, fit.max_sagitta)
 
 
-def _new_document(unit: str):
+def _new_document(unit: str) -> Any:
     import ezdxf
 
-    doc = ezdxf.new("R2010", setup=True)   # setup: the standard linetypes (DASHED) and text styles
+    # setup: the standard linetypes (DASHED) and text styles
+    doc = ezdxf.new("R2010", setup=True)  # type: ignore[attr-defined]
     doc.header["$INSUNITS"] = INSUNITS[unit]
     doc.header["$MEASUREMENT"] = 0 if unit == "inch" else 1
     for name, color, linetype in _LAYERS:
@@ -150,7 +151,7 @@ def _text_lines(pattern: FlatPattern, name: str, material: str, unit: str) -> li
     return lines
 
 
-def _add_texts(msp, pattern: FlatPattern, lines: list[str]) -> None:
+def _add_texts(msp: Any, pattern: FlatPattern, lines: list[str]) -> None:
     xmin, ymin, xmax, ymax = pattern.bbox
     height = max(0.025 * max(xmax - xmin, ymax - ymin), 1e-6)
     for i, line in enumerate(lines):
@@ -158,7 +159,8 @@ def _add_texts(msp, pattern: FlatPattern, lines: list[str]) -> None:
             (xmin, ymin - (1.6 * i + 2.0) * height))
 
 
-def _document(pattern: FlatPattern, name: str, material: str, unit: str, chord: float, spline: bool):
+def _document(pattern: FlatPattern, name: str, material: str, unit: str, chord: float,
+              spline: bool) -> tuple[Any, _Budget]:
     doc = _new_document(unit)
     msp = doc.modelspace()
     budget = [_add_cut(s, msp, chord, spline) for s in pattern.outline]
@@ -169,7 +171,7 @@ def _document(pattern: FlatPattern, name: str, material: str, unit: str, chord: 
                         max((b.sagitta for b in budget), default=0.0))
 
 
-def write_dxf(pattern: FlatPattern, path, *, name: str, material: str = "", unit: str = "mm",
+def write_dxf(pattern: FlatPattern, path: Any, *, name: str, material: str = "", unit: str = "mm",
               chord: float | None = None, spline: bool = False) -> DxfCheck:
     """Write the pattern as DXF (atomically, verified on the re-read file) and return the check.
 
@@ -202,7 +204,8 @@ def write_dxf(pattern: FlatPattern, path, *, name: str, material: str = "", unit
     def check(tmp: str) -> DxfCheck:
         return _verify(tmp, target, pattern, unit, chord, budget, spline)
 
-    return atomic.atomic_write(target, lambda tmp: doc.saveas(tmp), check)
+    result: DxfCheck = atomic.atomic_write(target, lambda tmp: doc.saveas(tmp), check)
+    return result
 
 
 # ---------------------------------------------------------------------------
@@ -213,10 +216,10 @@ class _Piece(NamedTuple):
     end: tuple[float, float]
     green: float
     length: float
-    vertices: tuple   # a few points along it, for the nesting test of loops
+    vertices: tuple[tuple[float, float], ...]   # points along it, for the nesting test of loops
 
 
-def _polyline_piece(pts: list) -> _Piece:
+def _polyline_piece(pts: list[tuple[float, float]]) -> _Piece:
     green = sum(0.5 * (x0 * y1 - x1 * y0) for (x0, y0), (x1, y1) in zip(pts[:-1], pts[1:]))
     length = sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:]))
     return _Piece(pts[0], pts[-1], green, length, tuple(pts))
@@ -227,7 +230,7 @@ def _arc_piece(cx: float, cy: float, r: float, a0: float, a1: float) -> _Piece:
     return _Piece(arc.start, arc.end, arc.green, arc.length, tuple(arc.points(1e-3 * r).points.tolist()))
 
 
-def _entity_piece(e, flatten: float) -> _Piece:
+def _entity_piece(e: Any, flatten: float) -> _Piece:
     """Start, end, area share and length of one CUT entity as the file states it."""
     kind = e.dxftype()
     if kind == "LINE":
@@ -257,9 +260,10 @@ def _next(end: tuple[float, float], todo: list[_Piece], tol: float) -> tuple[int
     return None
 
 
-def _loops(pieces: list[_Piece], tol: float) -> tuple[list[tuple[float, list]], bool]:
+def _loops(pieces: list[_Piece], tol: float) -> tuple[list[tuple[float, list[tuple[float, float]]]], bool]:
     """Chain the pieces end to start (reversing where needed) into loops: ([(area, vertices)], all closed)."""
-    todo, loops = list(pieces), []
+    todo = list(pieces)
+    loops: list[tuple[float, list[tuple[float, float]]]] = []
     while todo:
         first = todo.pop(0)
         start, end, area, verts = first.start, first.end, first.green, list(first.vertices)
@@ -274,7 +278,7 @@ def _loops(pieces: list[_Piece], tol: float) -> tuple[list[tuple[float, list]], 
     return loops, bool(loops)
 
 
-def _inside(point, polygon: list) -> bool:
+def _inside(point: tuple[float, float], polygon: list[tuple[float, float]]) -> bool:
     x, y = point
     inside = False
     for (x0, y0), (x1, y1) in zip(polygon, polygon[1:] + polygon[:1]):
@@ -283,7 +287,7 @@ def _inside(point, polygon: list) -> bool:
     return inside
 
 
-def _enclosed_area(loops: list[tuple[float, list]]) -> float:
+def _enclosed_area(loops: list[tuple[float, list[tuple[float, float]]]]) -> float:
     """Area inside the loops: a loop inside an odd number of others is a hole."""
     total = 0.0
     for i, (area, verts) in enumerate(loops):
@@ -299,10 +303,10 @@ class DxfOutline(NamedTuple):
     area: float
     perimeter: float
     loops: int
-    counts: dict
+    counts: dict[str, int]
 
 
-def read_outline(path, *, flatten: float = 1e-4) -> DxfOutline:
+def read_outline(path: Any, *, flatten: float = 1e-4) -> DxfOutline:
     """Read a DXF file's CUT layer with ezdxf and measure it (splines flattened to ``flatten``).
 
     The entities are chained into loops (each must close); the area is that of the outer loops
@@ -310,7 +314,7 @@ def read_outline(path, *, flatten: float = 1e-4) -> DxfOutline:
     """
     import ezdxf
 
-    doc = ezdxf.readfile(str(path))
+    doc = ezdxf.readfile(str(path))  # type: ignore[attr-defined]
     cut = [e for e in doc.modelspace() if e.dxf.layer == "CUT"]
     pieces = [_entity_piece(e, flatten) for e in cut]
     size = max((p.length for p in pieces), default=0.0)
@@ -326,7 +330,7 @@ def _verify(tmp: str, target: Path, pattern: FlatPattern, unit: str, chord: floa
     import ezdxf
 
     outline = read_outline(tmp, flatten=0.05 * chord)
-    doc = ezdxf.readfile(tmp)
+    doc = ezdxf.readfile(tmp)  # type: ignore[attr-defined]
     msp = doc.modelspace()
     bends = sum(1 for e in msp if e.dxf.layer == "BEND" and e.dxftype() == "LINE")
     texts = tuple(e.dxf.text for e in msp if e.dxftype() == "TEXT")
@@ -356,9 +360,10 @@ def _verify(tmp: str, target: Path, pattern: FlatPattern, unit: str, chord: floa
 # ---------------------------------------------------------------------------
 # SVG for the page
 # ---------------------------------------------------------------------------
-def _svg_path(segments, to_svg, chord: float) -> str:
+def _svg_path(segments: tuple[Any, ...], to_svg: Any, chord: float) -> str:
     """One SVG path for the outline: M at each loop's start, L for lines and polylines, A for arcs."""
-    d, end = [], None
+    d: list[str] = []
+    end = None
     for s in segments:
         if end is None or math.dist(end, s.start) > 1e-9 * max(s.length, 1e-300):
             x, y = to_svg(s.start)
@@ -369,13 +374,13 @@ def _svg_path(segments, to_svg, chord: float) -> str:
 
 
 @functools.singledispatch
-def _svg_segment(segment: Any, to_svg, chord: float) -> list[str]:
+def _svg_segment(segment: Any, to_svg: Any, chord: float) -> list[str]:
     """Lines and curves: L to each vertex after the first (curves within the chord tolerance)."""
     return [f"L {px:.6g} {py:.6g}" for px, py in (to_svg(q) for q in segment.points(chord).points[1:])]
 
 
 @_svg_segment.register
-def _(segment: ArcSegment, to_svg, chord):
+def _(segment: ArcSegment, to_svg: Any, chord: float) -> list[str]:
     # an SVG arc cannot close on itself: split sweeps of pi or more in two
     s = segment
     n = 2 if abs(s.end_angle - s.start_angle) >= math.pi else 1
@@ -389,7 +394,7 @@ def _(segment: ArcSegment, to_svg, chord):
     return out
 
 
-def write_svg(pattern: FlatPattern, path, *, name: str, material: str = "", unit: str = "mm",
+def write_svg(pattern: FlatPattern, path: Any, *, name: str, material: str = "", unit: str = "mm",
               chord: float | None = None) -> Path:
     """Write the pattern as a self-contained SVG (cut contour solid, bend lines dashed), atomically."""
     chord = DEFAULT_FLAT_TOLERANCES.chord if chord is None else float(chord)
@@ -399,7 +404,7 @@ def write_svg(pattern: FlatPattern, path, *, name: str, material: str = "", unit
     text_h = 0.035 * span
     width, height = (xmax - xmin) + 2 * margin, (ymax - ymin) + 2 * margin + 3.2 * text_h
 
-    def to_svg(p) -> tuple[float, float]:
+    def to_svg(p: Any) -> tuple[float, float]:
         return (p[0] - xmin + margin, ymax - p[1] + margin)
 
     bends = "".join(f'<line x1="{a[0]:.6g}" y1="{a[1]:.6g}" x2="{b[0]:.6g}" y2="{b[1]:.6g}"/>'
