@@ -77,6 +77,8 @@ DEFAULT_FLAT_TOLERANCES = FlatTolerances()
 _GL16 = np.polynomial.legendre.leggauss(16)
 _GL10 = np.polynomial.legendre.leggauss(10)
 _RECOGNITION_SAMPLES = 33
+#: Legendre coefficients (degree 9) from values at the 10 Gauss nodes: the interpolant of a panel
+_LEGENDRE_FROM_NODES = np.linalg.inv(np.polynomial.legendre.legvander(_GL10[0], 9))
 
 
 def _cross2(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -845,8 +847,9 @@ class _RuledDev(_Development):
         return _Jets(rlen, np.sum(d.Quv * rh, -1), np.sum(d.Quv * m, -1) / rlen,
                      np.sum(dw * rh, -1), np.sum(dw * m, -1))
 
-    def _local(self, p: FloatArray, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Phi(q) - Phi(p) and Z(q) - Z(p) with Phi(p) = 0, for arrays of intervals [p, q]."""
+    def _local(self, p: FloatArray, q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Phi(q) - Phi(p) and Z(q) - Z(p) with Phi(p) = 0, for arrays of intervals [p, q], and Phi at
+        the interval's Gauss nodes (k, 10)."""
         x, wt = _GL10
         half = 0.5 * (q - p)
         t = p[:, None] + half[:, None] * (1.0 + x)
@@ -857,15 +860,16 @@ class _RuledDev(_Development):
         dphi_t, dphi_s = j.dphi[:k * m].reshape(k, m), j.dphi[k * m:].reshape(k, m, m)
         phi_t = hs * (dphi_s @ wt)
         rate = (j.a[:k * m] + 1j * j.b[:k * m]).reshape(k, m) * np.exp(1j * phi_t)
-        return half * (dphi_t @ wt), half * (rate @ wt)
+        return half * (dphi_t @ wt), half * (rate @ wt), phi_t
 
-    def _table(self, panels: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def _table(self, panels: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Panel edges, Phi and Z there, and per panel the Legendre coefficients of Phi - Phi(edge)."""
         br = self.breaks
         edges = np.concatenate([np.linspace(a, b, panels + 1)[:-1] for a, b in zip(br[:-1], br[1:])] + [br[-1:]])
-        dphi, dz = self._local(edges[:-1], edges[1:])
+        dphi, dz, phi_nodes = self._local(edges[:-1], edges[1:])
         phi = np.concatenate([[0.0], np.cumsum(dphi)])
         z = np.concatenate([[0.0], np.cumsum(np.exp(1j * phi[:-1]) * dz)])
-        return edges, phi, z
+        return edges, phi, z, phi_nodes @ _LEGENDRE_FROM_NODES.T
 
     def _tabulate(self) -> None:
         panels, prev = 4, self._table(4)
@@ -878,17 +882,30 @@ class _RuledDev(_Development):
             prev = cur
             if err <= self.tol.integration * scale or panels >= 1024:
                 break
-        self.edges, self.phi, self.z = prev
+        self.edges, self.phi, self.z, self.phi_coef = prev
         self.error = err / scale
 
     def state(self, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Phi and Z (complex) at tau (any shape)."""
+        """Phi and Z (complex) at tau (any shape).
+
+        From the panel's edge: Phi by its degree-9 interpolant through the panel's Gauss nodes
+        (as accurate as the table), Z by 10-point Gauss-Legendre from the edge to tau.
+        """
         tau = np.asarray(tau, dtype=float)
         # grids repeat each tau many times: integrate once per distinct value
         flat, back = np.unique(tau.ravel(), return_inverse=True)
         k = np.clip(np.searchsorted(self.edges, flat, side="right") - 1, 0, len(self.edges) - 2)
-        dphi, dz = self._local(self.edges[k], flat)
-        phi = self.phi[k] + dphi
+        p, width = self.edges[k], self.edges[k + 1] - self.edges[k]
+        x, wt = _GL10
+        frac = (flat - p) / width
+        t = p[:, None] + 0.5 * (flat - p)[:, None] * (1.0 + x)
+        coef = self.phi_coef[k]
+        phi_t = np.einsum("nij,nj->ni", np.polynomial.legendre.legvander(frac[:, None] * (1.0 + x) - 1.0, 9), coef)
+        phi_tau = np.einsum("ni,ni->n", np.polynomial.legendre.legvander(2.0 * frac - 1.0, 9), coef)
+        j = self.jets(t.ravel())
+        rate = (j.a + 1j * j.b).reshape(t.shape) * np.exp(1j * phi_t)
+        dz = 0.5 * (flat - p) * (rate @ wt)
+        phi = self.phi[k] + phi_tau
         z = self.z[k] + np.exp(1j * self.phi[k]) * dz
         return phi[back].reshape(tau.shape), z[back].reshape(tau.shape)
 
@@ -1143,10 +1160,12 @@ def _ruling_lengths(view: Surface, dev: _Development, offset: float, taus: Float
 
 
 def _surface_area(view: Surface, dev: _Development, offset: float) -> float:
-    u, wu = _gauss_panels(*dev.u_range, 4)
+    """Area of the (neutral) surface, Gauss-Legendre on each smooth piece (16 nodes along the
+    rulings, where |Q_u x Q_w| is nearly linear, and 4 panels of 16 across them)."""
+    u, wu = _gauss_panels(*dev.u_range, 1)
     total = 0.0
     for a, b in zip(dev.breaks[:-1], dev.breaks[1:]):
-        t, wt = _gauss_panels(a, b, 8)
+        t, wt = _gauss_panels(a, b, 4)
         uu, tt = np.meshgrid(u, t, indexing="ij")
         nb = _neutral(view, uu, dev.param.to_w(tt), offset)
         total += float(wu @ np.linalg.norm(np.cross(nb.Qu, nb.Qw), axis=-1) @ wt)
