@@ -872,18 +872,28 @@ class _RuledDev(_Development):
         return edges, phi, z, phi_nodes @ _LEGENDRE_FROM_NODES.T
 
     def _tabulate(self) -> None:
+        """Double the panels until two tables agree and Phi's interpolant matches the nested rule at
+        the panels' midpoints, both to ``tol.integration`` times the size (or 1024 panels a piece)."""
         panels, prev = 4, self._table(4)
         while True:
             cur = self._table(2 * panels)
             scale = max(self.extent, float(np.max(np.abs(cur[2]))))
             err = max(float(np.max(np.abs(cur[2][::2] - prev[2]))),
-                      float(np.max(np.abs(cur[1][::2] - prev[1]))) * scale)
+                      float(np.max(np.abs(cur[1][::2] - prev[1]))) * scale, self._interpolation_error(cur) * scale)
             panels *= 2
             prev = cur
             if err <= self.tol.integration * scale or panels >= 1024:
                 break
         self.edges, self.phi, self.z, self.phi_coef = prev
         self.error = err / scale
+
+    def _interpolation_error(self, table: tuple[FloatArray, FloatArray, FloatArray, FloatArray]) -> float:
+        edges, _, _, coef = table
+        mid = 0.5 * (edges[:-1] + edges[1:])
+        exact = self._local(edges[:-1], mid)[0]
+        # the interpolant at the middle of its panel: Legendre P_n(0)
+        p0 = np.polynomial.legendre.legvander(np.zeros(1), 9)[0]
+        return float(np.max(np.abs(coef @ p0 - exact)))
 
     def state(self, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Phi and Z (complex) at tau (any shape).
@@ -1160,16 +1170,30 @@ def _ruling_lengths(view: Surface, dev: _Development, offset: float, taus: Float
 
 
 def _surface_area(view: Surface, dev: _Development, offset: float) -> float:
-    """Area of the (neutral) surface, Gauss-Legendre on each smooth piece (16 nodes along the
-    rulings, where |Q_u x Q_w| is nearly linear, and 4 panels of 16 across them)."""
+    """Area of the (neutral) surface: Gauss-Legendre on each smooth piece, 16 nodes along the rulings
+    (|Q_u x Q_w| is nearly linear there) and panels of 16 across them, doubled until two estimates
+    agree to 1e-15 (or 64 panels per piece)."""
     u, wu = _gauss_panels(*dev.u_range, 1)
     total = 0.0
     for a, b in zip(dev.breaks[:-1], dev.breaks[1:]):
-        t, wt = _gauss_panels(a, b, 4)
-        uu, tt = np.meshgrid(u, t, indexing="ij")
-        nb = _neutral(view, uu, dev.param.to_w(tt), offset)
-        total += float(wu @ np.linalg.norm(np.cross(nb.Qu, nb.Qw), axis=-1) @ wt)
+        panels, prev = 4, _piece_area(view, dev, offset, u, wu, a, b, 4)
+        while panels < 64:
+            panels *= 2
+            cur = _piece_area(view, dev, offset, u, wu, a, b, panels)
+            done = abs(cur - prev) <= 1e-15 * abs(cur)
+            prev = cur
+            if done:
+                break
+        total += prev
     return total
+
+
+def _piece_area(view: Surface, dev: _Development, offset: float, u: FloatArray, wu: FloatArray,
+                a: float, b: float, panels: int) -> float:
+    t, wt = _gauss_panels(a, b, panels)
+    uu, tt = np.meshgrid(u, t, indexing="ij")
+    nb = _neutral(view, uu, dev.param.to_w(tt), offset)
+    return float(wu @ np.linalg.norm(np.cross(nb.Qu, nb.Qw), axis=-1) @ wt)
 
 
 def _metric(view: Surface, dev: _Development, offset: float, samples: tuple[int, int]) -> tuple[float, float]:
