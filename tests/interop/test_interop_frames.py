@@ -83,3 +83,26 @@ def test_reference_volume_is_the_closed_form():
     from scipy.special import ellipe
     exact = 4 * (2 / math.pi) * math.sqrt(100 + math.pi ** 2) * ellipe(math.pi ** 2 / (100 + math.pi ** 2))
     assert reference_volume(EX66) == pytest.approx(exact, rel=1e-12)
+
+
+def test_torsion_rolls_the_frame_on_the_helix_of_ex6_04():
+    # Ex. 6-4 turns a line about x with pitch 10: its centre (radius r = 1.5) traces a helix of
+    # curvature r / (r^2 + c^2) and torsion c / (r^2 + c^2), c = 10 / (2 pi). The formula's motion
+    # carries the Frenet frame of that helix; a rotation-minimizing frame rolls against it by
+    # tau |C'| per unit s, tau L over the turn (L = sqrt((2 pi r)^2 + 10^2)).
+    surface = importlib.import_module("parasurf.examples.ex6_04_helical_sweep").PARTS[0].surface
+    r, c = 1.5, 10 / (2 * math.pi)
+    tau, length = c / (r * r + c * c), math.hypot(2 * math.pi * r, 10.0)
+    ops = {(op.library, op.options["is_frenet"]): op for op in operations(surface, n_points=41)}
+    frenet = frame_diagnosis(surface, ops["cadquery", True].shape, n=21)
+    assert frenet.curvature == pytest.approx(np.full(21, r / (r * r + c * c)), rel=1e-6)
+    assert frenet.torsion == pytest.approx(np.full(21, tau), rel=1e-3)   # C''' by differences
+    assert frenet.max_twist < 0.01                      # CadQuery's Frenet sweep keeps the formula's frame
+    assert abs(frenet.rmf[-1]) == pytest.approx(tau * length, rel=1e-3)
+    # build123d sweeps an open section by Shell.sweep, whose frame is the corrected Frenet one
+    # whatever is_frenet says: both modes give one shape, rolling with the torsion
+    for mode in (False, True):
+        roll = frame_diagnosis(surface, ops["build123d", mode].shape, n=21)
+        assert abs(roll.formula[-1]) == pytest.approx(tau * length, rel=0.05)
+        assert np.max(np.abs(roll.rmf)) < 0.1 * tau * length
+        assert roll.twist_start == pytest.approx(0.05, abs=0.051)

@@ -26,7 +26,8 @@ from ..analytic.base import Curve, TransformedCurve
 from ..analytic.transforms import apply_points, apply_vectors, is_rigid
 from ..kernel import topo
 
-__all__ = ["Conic", "CurveInput", "curve_input", "deviation", "Deviation", "DEFAULT_POINTS", "KINDS", "trajectory"]
+__all__ = ["Conic", "CurveInput", "curve_input", "deviation", "Deviation", "DEFAULT_POINTS", "KINDS", "trajectory",
+           "difference"]
 
 #: points of the exact curve a spline input interpolates, unless the caller says otherwise
 DEFAULT_POINTS = 41
@@ -186,8 +187,8 @@ def _(curve: analytic_splines.BezierCurve) -> CurveInput:
 @_exact_input.register
 def _(curve: analytic_splines.BSplineCurve) -> CurveInput:
     weights = None if curve.weights is None else np.asarray(curve.weights, dtype=float)
-    return CurveInput("bspline", curve, np.asarray(curve.points, dtype=float), knots=np.asarray(curve.knots, dtype=float),
-                      degree=int(curve.degree), weights=weights)
+    return CurveInput("bspline", curve, np.asarray(curve.points, dtype=float),
+                      knots=np.asarray(curve.knots, dtype=float), degree=int(curve.degree), weights=weights)
 
 
 @_exact_input.register
@@ -343,10 +344,33 @@ def trajectory(point: np.ndarray, transform: Callable, s_range: tuple[float, flo
     return _Trajectory(np.asarray(point, dtype=float), transform, s_range)
 
 
-class _Trajectory(Curve):
-    """C(s) = [c 1] [T(s)]; derivatives by 5-point differences (only tangents are needed from it)."""
+def difference(f, s: np.ndarray, domain: tuple[float, float], k: int) -> np.ndarray:
+    """The k-th derivative (k = 1, 2) of f by a 5-point stencil kept inside the domain.
 
-    max_derivative = 1
+    Near an end the stencil's centre c moves inside and the derivative is carried back from c to
+    s by its Taylor series with the stencil's own third and fourth differences (one-sided
+    differences without that correction are first order at the ends).
+    """
+    if k > 2:
+        raise ValueError(f"k: expected a first or second difference, got {k}")
+    lo, hi = domain
+    h = 1e-3 * (hi - lo)
+    c = np.clip(s, lo + 2 * h, hi - 2 * h)
+    v = [f(c + j * h) for j in (-2, -1, 0, 1, 2)]
+    d1 = (v[0] - 8 * v[1] + 8 * v[3] - v[4]) / (12 * h)
+    d2 = (-v[0] + 16 * v[1] - 30 * v[2] + 16 * v[3] - v[4]) / (12 * h * h)
+    d3 = (-v[0] + 2 * v[1] - 2 * v[3] + v[4]) / (2 * h ** 3)
+    d4 = (v[0] - 4 * v[1] + 6 * v[2] - 4 * v[3] + v[4]) / h ** 4
+    dx = (s - c)[..., None]
+    if k == 1:
+        return d1 + d2 * dx + d3 * dx ** 2 / 2 + d4 * dx ** 3 / 6
+    return d2 + d3 * dx + d4 * dx ** 2 / 2
+
+
+class _Trajectory(Curve):
+    """C(s) = [c 1] [T(s)]; first and second derivatives by :func:`difference` of the positions."""
+
+    max_derivative = 2
 
     def __init__(self, point, transform, s_range):
         self._c = point
@@ -362,10 +386,4 @@ class _Trajectory(Curve):
         return np.einsum("i,...ij->...j", self._c, m[..., :3, :3]) + m[..., 3, :3]
 
     def _derivative(self, s, n):
-        lo, hi = self._domain
-        h = 1e-4 * (hi - lo)
-        c = np.clip(s, lo + 2 * h, hi - 2 * h)
-        f = [self._evaluate(c + k * h) for k in (-2, -1, 1, 2)]
-        d1 = (f[0] - 8 * f[1] + 8 * f[2] - f[3]) / (12 * h)
-        d2 = (-f[0] + 16 * f[1] - 30 * self._evaluate(c) + 16 * f[2] - f[3]) / (12 * h * h)
-        return d1 + d2 * (s - c)[..., None]
+        return difference(self._evaluate, s, self._domain, n)

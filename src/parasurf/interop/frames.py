@@ -1,23 +1,15 @@
 """Frame diagnosis of a kernel sweep: where its section frame leaves the analytic frames, and why.
 
-A sweep's section is carried along the path by a frame; the text's formula fixes one (Eq. 6-16's
-[T(s)]), and the kernel (``BRepOffsetAPI_MakePipeShell`` behind build123d's and CadQuery's
-``sweep``) follows its own law: corrected Frenet (``is_frenet=False``) or Frenet. Along s this
-module measures the roll of the kernel's section about the path tangent against
-
-* the formula's own section (Q(t0, s) - C(s)),
-* the tangent frame (the minimal rotation taking the start tangent onto e(s)),
-* the Frenet frame (e, N, B) -- undefined where the curvature vanishes, flipping at an inflection,
-* the rotation-minimizing frame (double reflection, Wang, Juttler, Zheng & Liu 2008).
-
-The kernel's section frame is recovered from the B-rep itself: the swept trajectory of the
-section's start point Q(t0, s0) is a chain of edges of the solid (a polygon vertex's lateral
-edge, a smooth section's seam); cut by the plane through C(s) normal to the path tangent e(s) it
-gives the marked point m(s), and the roll is the signed angle about e(s) between m(s) - C(s)
-and the analytic frame's image of the same point. Curvature and torsion of the path, its
-inflections (where the principal normal flips) and the s where the twist first exceeds
-``threshold`` say where it starts and why: an inflection flips the Frenet frame by pi, a
-torsion makes the Frenet frame roll where a rotation-minimizing frame does not.
+The text's formula fixes the sweep's frame (Eq. 6-16's [T(s)]); the kernel's ``sweep``
+(``BRepOffsetAPI_MakePipeShell``) follows its own law, corrected Frenet or Frenet. Along s the
+kernel section's roll about the path tangent is measured against the formula's section, the
+tangent frame (minimal rotation of the start tangent), the Frenet frame (undefined where the
+curvature vanishes, flipping by pi at an inflection) and the rotation-minimizing frame (double
+reflection, Wang, Juttler, Zheng & Liu 2008). The kernel's frame is read off the B-rep: the
+swept trajectory of the section's start point is a chain of the solid's edges, cut by the plane
+through C(s) normal to e(s). With the path's curvature, torsion and inflections, the roll says
+where a twist starts and why: an inflection flips the Frenet frame, a torsion rolls the Frenet
+frame against a rotation-minimizing one at the rate tau |C'|.
 """
 from __future__ import annotations
 
@@ -33,6 +25,7 @@ from OCP.TopExp import TopExp
 from ..analytic.surfaces.sweep import Sweep
 from ..kernel import topo
 from ._json import json_safe
+from .curves import difference
 from .paths import sweep_path
 from .shapes import topods
 
@@ -100,17 +93,15 @@ def _jets(path, s: np.ndarray) -> list[np.ndarray]:
     return [_derivative(path, s, order) for order in range(4)]
 
 
-def _derivative(path, s, order):
-    """The path's exact derivative where it has one, else a 5-point difference of the order below."""
+def _derivative(path, s: np.ndarray, order: int) -> np.ndarray:
+    """d^order C / ds^order: the path's exact derivative where it has one, else differences of its
+    highest exact one (:func:`parasurf.interop.curves.difference`)."""
     if order == 0:
         return path.evaluate(s)
-    if order <= path.max_derivative:
+    top = path.max_derivative
+    if order <= top:
         return path.derivative(s, order)
-    lo, hi = path.domain
-    h = 1e-3 * (hi - lo)
-    c = np.clip(s, lo + 2 * h, hi - 2 * h)
-    f = [_derivative(path, c + k * h, order - 1) for k in (-2, -1, 1, 2)]
-    return (f[0] - 8 * f[1] + 8 * f[2] - f[3]) / (12 * h)
+    return difference(lambda x: path.derivative(x, top), s, path.domain, order - top)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -186,65 +177,104 @@ def _edge_ends(edge) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _lateral_chain(shape, start: np.ndarray, path_points: np.ndarray, tangents: np.ndarray, tol: float) -> list:
-    """Edges from ``start`` along the sweep: at each end the edge that advances most along the path."""
+    """(edge, forward) from ``start`` along the sweep: at each end the edge advancing most along the path."""
     edges = [e for e in topo.edges(shape, unique=True) if not BRep_Tool.Degenerated_s(e)]
     ends = [_edge_ends(e) for e in edges]
     chain, used, here = [], set(), start
     while len(chain) < len(edges):
         e_local = tangents[int(np.argmin(np.linalg.norm(path_points - here, axis=-1)))]
-        best, best_adv = None, 0.0
+        best, best_adv, far, forward = None, 0.0, here, True
         for k, (a, b) in enumerate(ends):
-            if k in used:
-                continue
-            for p, q, forward in ((a, b, True), (b, a, False)):
+            for p, q, fwd in ((a, b, True), (b, a, False)):
                 chord = q - p
-                if np.linalg.norm(p - here) <= tol and chord @ e_local > max(best_adv, 1e-3 * np.linalg.norm(chord)):
-                    best, best_adv, far, direction = k, float(chord @ e_local), q, forward
+                if (k not in used and np.linalg.norm(p - here) <= tol
+                        and chord @ e_local > max(best_adv, 1e-3 * np.linalg.norm(chord))):
+                    best, best_adv, far, forward = k, float(chord @ e_local), q, fwd
         if best is None:
             break
         used.add(best)
-        chain.append((edges[best], direction))
+        chain.append((edges[best], forward))
         here = far
-    return [edge for edge, _ in chain]
+    return chain
 
 
-def _cut(adaptors: list, c: np.ndarray, e: np.ndarray, tol: float) -> np.ndarray:
-    """The point of the chain on the plane through c normal to e nearest to c (NaN when none).
+@dataclass
+class _Track:
+    """The kernel's trajectory of the marked point, sampled in the order of travel.
 
-    Samples within ``tol`` of the plane count as on it, so that the end stations find the
-    chain's end points.
+    ``points`` (m, 3); sample i lies on ``adaptors[edge[i]]`` at parameter ``params[i]``.
     """
-    best, best_d = np.full(3, np.nan), np.inf
-    for adaptor, us, pts in adaptors:
-        g = (pts - c) @ e
-        g[np.abs(g) <= tol] = 0.0
-        for i in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) <= 0)[0]:
-            u = us[i] + (us[i + 1] - us[i]) * (g[i] / (g[i] - g[i + 1]) if g[i] != g[i + 1] else 0.0)
-            for _ in range(3):                       # Newton on g(u) = (P(u) - c) . e
-                p, d = gp_Pnt(), gp_Vec()
-                adaptor.D1(u, p, d)
-                slope = d.X() * e[0] + d.Y() * e[1] + d.Z() * e[2]
-                if slope == 0:
-                    break
-                u = float(np.clip(u - ((np.array([p.X(), p.Y(), p.Z()]) - c) @ e) / slope, us[0], us[-1]))
-            p = adaptor.Value(u)
-            q = np.array([p.X(), p.Y(), p.Z()])
-            if np.linalg.norm(q - c) < best_d:
-                best, best_d = q, float(np.linalg.norm(q - c))
-    return best
+
+    points: np.ndarray
+    edge: np.ndarray
+    params: np.ndarray
+    adaptors: list
+
+
+def _track(chain: list) -> _Track:
+    points, edge, params, adaptors = [], [], [], []
+    for k, (topo_edge, forward) in enumerate(chain):
+        adaptor = BRepAdaptor_Curve(topo_edge)
+        us = np.linspace(adaptor.FirstParameter(), adaptor.LastParameter(), _EDGE_SAMPLES)
+        us = us if forward else us[::-1]
+        points.extend([p.X(), p.Y(), p.Z()] for p in (adaptor.Value(float(u)) for u in us))
+        edge.extend([k] * len(us))
+        params.extend(us)
+        adaptors.append(adaptor)
+    return _Track(np.array(points).reshape(-1, 3), np.array(edge, dtype=int), np.array(params), adaptors)
+
+
+def _newton(adaptor, u: float, bounds: tuple[float, float], c: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """The point of one edge on the plane (x - c) . e = 0 near parameter u (Newton, kept on the edge)."""
+    lo, hi = min(bounds), max(bounds)
+    for _ in range(4):
+        p, d = gp_Pnt(), gp_Vec()
+        adaptor.D1(u, p, d)
+        slope = d.X() * e[0] + d.Y() * e[1] + d.Z() * e[2]
+        if slope == 0:
+            break
+        u = float(np.clip(u - ((np.array([p.X(), p.Y(), p.Z()]) - c) @ e) / slope, lo, hi))
+    p = adaptor.Value(u)
+    return np.array([p.X(), p.Y(), p.Z()])
+
+
+def _cut(track: _Track, c: np.ndarray, e: np.ndarray, tol: float) -> np.ndarray:
+    """The track's point on the plane through c normal to e nearest to c (NaN when none).
+
+    Samples within ``tol`` of the plane count as on it; beyond either end the track is extended
+    by its last chord for one step, so the end stations find the ends of a section that stops
+    slightly off the analytic end plane.
+    """
+    pts = track.points
+    g = (pts - c) @ e
+    g[np.abs(g) <= tol] = 0.0
+    found = []
+    for i in np.nonzero(g[:-1] * g[1:] <= 0)[0]:
+        lam = g[i] / (g[i] - g[i + 1]) if g[i] != g[i + 1] else 0.0
+        k = track.edge[i]
+        if track.edge[i + 1] == k:
+            u = track.params[i] + lam * (track.params[i + 1] - track.params[i])
+            found.append(_newton(track.adaptors[k], float(u), (track.params[i], track.params[i + 1]), c, e))
+        else:
+            found.append(pts[i] + lam * (pts[i + 1] - pts[i]))
+    for i, j in ((0, 1), (-1, -2)):              # one chord beyond either end
+        lam = g[i] / (g[i] - g[j]) if g[i] != g[j] else 0.0      # P = P_i + lam (P_j - P_i)
+        if g[i] * g[j] > 0 and -1.0 <= lam < 0.0:
+            found.append(pts[i] + lam * (pts[j] - pts[i]))
+    if not found:
+        return np.full(3, np.nan)
+    found = np.array(found)
+    return found[int(np.argmin(np.linalg.norm(found - c, axis=-1)))]
 
 
 def _kernel_points(shape, start, c: np.ndarray, e: np.ndarray, size: float) -> np.ndarray:
     """m(s) for every station: the kernel's trajectory of ``start`` cut by the normal planes."""
     tol = 1e-5 * size
     chain = _lateral_chain(shape, start, c, e, tol)
-    adaptors = []
-    for edge in chain:
-        adaptor = BRepAdaptor_Curve(edge)
-        us = np.linspace(adaptor.FirstParameter(), adaptor.LastParameter(), _EDGE_SAMPLES)
-        pts = np.array([[p.X(), p.Y(), p.Z()] for p in (adaptor.Value(float(u)) for u in us)])
-        adaptors.append((adaptor, us, pts))
-    return np.array([_cut(adaptors, c[i], e[i], tol) for i in range(len(c))])
+    if not chain:
+        return np.full(c.shape, np.nan)
+    track = _track(chain)
+    return np.array([_cut(track, c[i], e[i], tol) for i in range(len(c))])
 
 
 # ---------------------------------------------------------------------------

@@ -1,29 +1,16 @@
 """The B-reps a CAD user makes of the chapter's constructions, cross-checked against the formulas.
 
-:func:`operations` makes, for one analytic surface, every call a build123d 0.12 or CadQuery 2.8
-user would make for it -- a revolution by ``revolve`` of its profile about its axis, a sweep by
-``sweep`` of its placed section along its path in every frame mode the library offers
-(``is_frenet`` False / True; ``transformed`` / ``right`` / ``round`` transitions for a path with
-corners), a ruled surface (and the bilinear patch, ruled between two of its edges) by a ruled
-loft, a translational sweep by ``extrude`` -- with the curves handed over as the user would
-(:mod:`.curves`: exact lines, arcs and Bézier curves, else a spline through N points). A
-library that raises gives an :class:`Operation` whose ``error`` holds its words: a result, not a crash.
-
-:func:`check_operations` runs :func:`parasurf.check.cross_check` on each result with bounds
-derived from the cross-check's own and from the operation's error budget:
-
-* the exact bound (``Tolerances.distance`` x size) when every input is exact and the kernel
-  operation is exact (revolve, extrude, ruled loft: OpenCascade builds the swept, revolved or
-  ruled surface of the given edges);
-* otherwise the distance bound is that plus the measured deviation of the inputs from the
-  exact curves (:func:`.curves.deviation`) -- for a sweep the section's, the path's, and the
-  path's tangent error times the section's reach from the path (the frame tilts with the
-  tangent) -- plus, for sweeps, ``BRepOffsetAPI_MakePipeShell``'s default approximation
-  tolerance :data:`PIPE_TOLERANCE` (neither library changes it); area, normal and curvature
-  bounds then follow from that distance as the cross-check derives them for approximated builds.
-
-Volumes of the solids are measured accurately (:func:`.measure.measure`, never the kernel
-default) against :func:`.reference.reference_volume` (the capped analytic solid).
+:func:`operations` makes every build123d 0.12 / CadQuery 2.8 call a user would make for one
+analytic surface: ``revolve`` of a revolution's profile about its axis, ``sweep`` of a sweep's
+placed section along its path in every frame mode the library offers (``is_frenet`` False / True;
+the ``transformed`` / ``right`` / ``round`` transitions for a path with corners), a ruled loft for
+a ruled surface or a bilinear patch, ``extrude`` for a translational sweep; the curves go in as
+the user would pass them (:mod:`.curves`). A library that raises gives an :class:`Operation`
+holding its words: a result, not a crash. :func:`check_operations` cross-checks each result
+(:func:`parasurf.check.cross_check`) with bounds derived from the cross-check's own and the
+operation's error budget, measures its solid accurately (:func:`.measure.measure`) against the
+capped analytic solid (:func:`.reference.reference_volume`) and, for sweeps, diagnoses its frame
+(:func:`.frames.frame_diagnosis`).
 """
 from __future__ import annotations
 
@@ -44,6 +31,7 @@ from ..kernel import topo
 from ..tolerances import DEFAULT_TOLERANCES, Tolerances
 from ._json import json_safe
 from .curves import DEFAULT_POINTS, curve_input, deviation
+from .frames import FrameDiagnosis, frame_diagnosis
 from .libraries import LIBRARIES, Call
 from .measure import measure
 from .paths import sweep_path
@@ -124,6 +112,9 @@ class Operation:
     valid, passed : bool or None
     bounds : dict
     reasons : list of str
+    frames : FrameDiagnosis or None
+        Sweeps: the roll of the kernel's section frame against the analytic frames along s
+        (:func:`~parasurf.interop.frames.frame_diagnosis`).
     report : CheckReport or None
         The whole cross-check (not in :meth:`to_dict`).
     """
@@ -150,6 +141,7 @@ class Operation:
     passed: bool | None = None
     bounds: dict = field(default_factory=dict)
     reasons: list = field(default_factory=list)
+    frames: FrameDiagnosis | None = field(default=None, repr=False)
     report: Any = field(default=None, repr=False)
 
     _LEFT_OUT = ("shape", "report")
@@ -160,18 +152,32 @@ class Operation:
         return all(rec.n_points is None for rec in self.inputs)
 
     def budget(self) -> float:
-        """The inputs' share of the distance bound (model units), see the module docstring."""
-        dist = {rec.role: rec.distance for rec in self.inputs}
-        if self.construction == "sweep":
-            path = next((rec for rec in self.inputs if rec.role == "path"), None)
-            tilt = self.reach * path.angle if path is not None else 0.0
-            return sum(dist.values()) + tilt
-        return max(dist.values(), default=0.0)
+        """The inputs' share of the distance bound (model units): the construction's rule in :data:`_BUDGETS`."""
+        return _BUDGETS.get(self.construction, _largest_deviation)(self)
 
     def to_dict(self) -> dict:
         """JSON-ready: every field but the shape and the report, inputs as dicts."""
         out = {k: v for k, v in asdict(replace(self, shape=None, report=None)).items() if k not in self._LEFT_OUT}
         return json_safe(out)
+
+
+def _largest_deviation(op: Operation) -> float:
+    """Revolve, extrude, loft: the surface moves with its generating curves, by their largest deviation."""
+    return max((rec.distance for rec in op.inputs), default=0.0)
+
+
+def _sweep_deviation(op: Operation) -> float:
+    """Sweep: the section's and the path's deviations, plus the frame's tilt (the path's tangent
+    error) times the section's reach from the path."""
+    path = next((rec for rec in op.inputs if rec.role == "path"), None)
+    return sum(rec.distance for rec in op.inputs) + (op.reach * path.angle if path is not None else 0.0)
+
+
+#: the error-budget rule of each construction (default: :func:`_largest_deviation`)
+_BUDGETS: dict[str, Callable[[Operation], float]] = {"sweep": _sweep_deviation}
+
+#: the diagnosis run beside the cross-check, by construction
+_DIAGNOSES: dict[str, Callable] = {"sweep": frame_diagnosis}
 
 
 # ---------------------------------------------------------------------------
@@ -404,18 +410,30 @@ def _check_one(surface: Surface, op: Operation, samples, size: float, volume_ref
         return _failed(op, f"the cross-check refused the shape: {_error_text(exc)}")
     volume, volume_error, more = _volumes(op, report, volume_ref)
     reasons = list(report.reasons) + more
+    diagnose = _DIAGNOSES.get(op.construction)
     return replace(op, checked=True, tolerance=float(report.tolerance), exact=bool(report.exact),
                    max_distance=report.max_distance, max_normal_angle=report.max_normal_angle,
                    area_error=report.area_error, volume_analytic=volume_ref if volume is not None else None,
                    volume_brep=volume, volume_error=volume_error, valid=bool(report.valid),
                    passed=bool(report.passed and not more), bounds=dict(report.bounds), reasons=reasons,
-                   report=report)
+                   frames=None if diagnose is None else diagnose(surface, op.shape), report=report)
 
 
 def check_operations(surface: Surface, ops: list[Operation], samples=DEFAULT_SAMPLES, *,
                      self_intersection_timeout: float = 120.0,
                      tolerances: Tolerances = DEFAULT_TOLERANCES) -> list[Operation]:
-    """Cross-check each operation's shape against ``surface`` (bounds: see the module docstring).
+    """Cross-check each operation's shape against ``surface``.
+
+    Bounds: the cross-check's exact ones (``Tolerances.distance`` x size) when every input is
+    exact and the kernel operation is exact (revolve, extrude, ruled loft: OpenCascade builds the
+    revolved, extruded or ruled surface of the given edges). Otherwise the distance bound is that
+    plus the operation's :meth:`Operation.budget` -- the measured deviation of the inputs from the
+    exact curves; for a sweep the section's and the path's, and the path's tangent error times
+    the section's reach from the path (the frame tilts with the tangent) -- plus the kernel's own
+    approximation tolerance (:data:`PIPE_TOLERANCE` for sweeps); area, normal and curvature
+    bounds then follow from that distance as the cross-check derives them for approximated
+    builds. The volume of the operation's solid, measured accurately, is held to the
+    cross-check's relative volume bound against :func:`.reference.reference_volume`.
 
     Parameters
     ----------
