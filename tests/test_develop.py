@@ -256,6 +256,14 @@ def test_tangent_developable_of_a_helix():
     assert np.allclose(uu, u, atol=1e-10) and np.allclose(ww, w, atol=1e-10)
 
 
+def test_a_strip_wound_past_a_full_turn_overlaps():
+    # the developed edge of regression turns by kappa S = a T / sqrt(a^2 + c^2): 2.7 rad for T = 3,
+    # 8 rad (more than 2 pi) for T = 9, and then the pattern crosses itself
+    short = develop(ps.Ruled(_HelixTangentCurve(1.0, 0.5, 0.3, 3.0), _HelixTangentCurve(1.0, 0.5, 1.5, 3.0)))
+    long = develop(ps.Ruled(_HelixTangentCurve(1.0, 0.5, 0.3, 9.0), _HelixTangentCurve(1.0, 0.5, 1.5, 9.0)))
+    assert not short.overlaps and long.overlaps and long.proof.passed
+
+
 def test_first_fundamental_form_of_the_map():
     """E, F, G of the pattern's Jacobian against the surface's own derivatives (independent of the proof)."""
     surf = ps.Ruled(_HelixTangentCurve(1.0, 0.5, 0.3, 3.0), _HelixTangentCurve(1.0, 0.5, 1.5, 3.0))

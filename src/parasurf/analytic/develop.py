@@ -1272,6 +1272,9 @@ class FlatPattern:
         The pattern of a closed surface meets itself along the seam ruling (a flat disc or annulus
         through 2 pi): no seam is cut and each of the two edges is a loop of its own (the hole's
         clockwise).
+    overlaps : bool
+        The outline crosses itself (a strip wound more than once round, a fan of more than 2 pi):
+        the development is right but cannot be cut from one sheet; cut it with more seams.
     param_names : (str, str)
     domain : ((float, float), (float, float))
         The surface's parameters and domain, in which :meth:`map` and :meth:`inverse` work.
@@ -1290,6 +1293,7 @@ class FlatPattern:
     offset: float
     seam: float | None
     closed_up: bool
+    overlaps: bool
     param_names: tuple[str, str]
     domain: tuple[tuple[float, float], tuple[float, float]]
     transposed: bool
@@ -1382,6 +1386,38 @@ def developability(surface: Surface, samples: Any = (33, 33),
     ok = scan.K_size2 <= tolerances.developable
     reason = "" if ok else str(_refuse(scan, surface, tolerances))
     return Developability(ok, scan.max_abs_K, scan.at, scan.K_size2, scan.size, tolerances.developable, reason)
+
+
+def _overlaps(outline: tuple[Segment, ...]) -> bool:
+    """True when two non-adjacent chords of the outline (sampled to 1e-3 of its perimeter) cross."""
+    perimeter = sum(s.length for s in outline)
+    tol = 1e-9 * perimeter
+    loops: list[list[FloatArray]] = []
+    for s in outline:
+        pts = s.points(1e-3 * perimeter).points
+        if loops and math.dist(tuple(loops[-1][-1][-1]), s.start) <= tol:
+            loops[-1].append(pts[1:])
+        else:
+            loops.append([pts])
+    return any(_crossing(np.concatenate(loop)) for loop in loops)
+
+
+def _crossing(p: FloatArray) -> bool:
+    """Proper crossings between chords of the closed polygon ``p`` (n, 2) that share no vertex."""
+    a, b = p[:-1], p[1:]
+    n = len(a)
+    if n < 4:
+        return False
+    d = b - a
+    i, j = np.triu_indices(n, k=2)
+    keep = ~((i == 0) & (j == n - 1))   # the first and last chords meet where the loop closes
+    i, j = i[keep], j[keep]
+    o1 = _cross2(d[i], a[j] - a[i])
+    o2 = _cross2(d[i], b[j] - a[i])
+    o3 = _cross2(d[j], a[i] - a[j])
+    o4 = _cross2(d[j], b[i] - a[j])
+    eps = 1e-12 * float(np.max(np.abs(p))) ** 2
+    return bool(np.any((o1 * o2 < -eps * eps) & (o3 * o4 < -eps * eps)))
 
 
 def _check_samples(samples: Any) -> tuple[int, int]:
@@ -1513,7 +1549,7 @@ def develop(surface: Surface, *, samples: Any = (33, 33), kfactor: Any = DEFAULT
     seam_w = param.seam if (param.closed and not closed_up) else None
     return FlatPattern(dev.kind, dev.method, outline, _bend_lines(dev, pieces, rulings), pieces, proof,
                        thickness, kfactor, -offset if transposed else offset, seam_w, closed_up,
-                       surface.param_names, surface.domain, transposed, dev)
+                       _overlaps(outline), surface.param_names, surface.domain, transposed, dev)
 
 
 def develop_faces(surface: Surface, **options: Any) -> list[FlatPattern]:

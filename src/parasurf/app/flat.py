@@ -73,6 +73,7 @@ class PatternRecord:
     offset: float
     seam: float | None
     transposed: bool
+    overlaps: bool
     outline: dict[str, int]
     bend_lines: int
     pieces: tuple[flat.Piece, ...]
@@ -80,8 +81,20 @@ class PatternRecord:
     dxf_check: Any
 
     @property
+    def problems(self) -> list[str]:
+        """Why the pattern is not fit to cut (empty when it is)."""
+        out = []
+        if not self.proof.passed:
+            out.append(f"{self.name}: the proof misses its bound {self.proof.bound:g}")
+        if not self.dxf_check.passed:
+            out.append(f"{self.name}: the DXF read back misses its area or perimeter bound")
+        if self.overlaps:
+            out.append(f"{self.name}: the pattern overlaps itself (cut it with more seams)")
+        return out
+
+    @property
     def passed(self) -> bool:
-        return self.proof.passed and self.dxf_check.passed
+        return not self.problems
 
 
 @dataclass(frozen=True)
@@ -114,8 +127,8 @@ def _write_pattern(pattern: flat.FlatPattern, stem: str, outdir: Path, options: 
         counts[type(s).__name__] = counts.get(type(s).__name__, 0) + 1
     return PatternRecord(stem, f"{stem}.dxf", f"{stem}.svg", pattern.kind, pattern.method, pattern.area,
                          pattern.perimeter, pattern.bbox, pattern.thickness, pattern.kfactor, pattern.offset,
-                         pattern.seam, pattern.transposed, counts, len(pattern.rulings), pattern.pieces,
-                         pattern.proof, check)
+                         pattern.seam, pattern.transposed, pattern.overlaps, counts, len(pattern.rulings),
+                         pattern.pieces, pattern.proof, check)
 
 
 def flat_part(part: Part, script: str, outdir: Path, options: FlatOptions) -> FlatRecord:
@@ -130,10 +143,9 @@ def flat_part(part: Part, script: str, outdir: Path, options: FlatOptions) -> Fl
         records = tuple(_write_pattern(p, stem, outdir, options) for p, stem in zip(patterns, stems))
     except (ValueError, ParasurfError) as exc:
         return FlatRecord(part.name, script, FlatStatus.FAILED, f"{type(exc).__name__}: {exc}", scan)
-    bad = [r.name for r in records if not r.passed]
-    if bad:
-        return FlatRecord(part.name, script, FlatStatus.FAILED,
-                          f"proof or file check not met by {', '.join(bad)} (see proof and dxf_check)", scan, records)
+    problems = [text for r in records for text in r.problems]
+    if problems:
+        return FlatRecord(part.name, script, FlatStatus.FAILED, "; ".join(problems), scan, records)
     return FlatRecord(part.name, script, FlatStatus.DEVELOPED, "", scan, records)
 
 
