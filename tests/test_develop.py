@@ -275,6 +275,29 @@ def test_first_fundamental_form_of_the_map():
         assert np.allclose(np.sum(a * b, -1), np.sum(x * y, -1), rtol=0, atol=1e-10 * np.max(np.sum(d.Qv ** 2, -1)))
 
 
+def test_rulings_along_w_are_swapped_back():
+    # patch_bspline.py's exact quarter cylinder r = 10, height 20: degree 2 in u (the arc), 1 in w
+    import runpy
+
+    ns = runpy.run_path(str(EXAMPLES / "patch_bspline.py"))
+    surf = next(p.surface for p in ns["PARTS"] if p.name == "patch_nurbs_quarter_cylinder")
+    p = develop(surf)
+    assert p.transposed and p.kind == "ruled"
+    xmin, ymin, xmax, ymax = p.bbox
+    assert sorted([xmax - xmin, ymax - ymin]) == pytest.approx(sorted([5 * math.pi, 20.0]), rel=1e-12)
+    assert rel(p.area, 100 * math.pi) < 1e-12
+    u, w = np.array([0.1, 0.5, 0.9]), np.array([0.2, 0.5, 0.7])
+    uu, ww = p.inverse(p.map(u, w))
+    assert np.allclose(uu, u, atol=1e-10) and np.allclose(ww, w, atol=1e-10)
+    pu, pw = p.jacobian(u, w)
+    d = surf.derivatives(u, w)
+    assert np.allclose(np.sum(pu * pu, -1), np.sum(d.Qu * d.Qu, -1), rtol=1e-12)
+    assert np.allclose(np.sum(pw * pw, -1), np.sum(d.Qv * d.Qv, -1), rtol=1e-12)
+    # the sheet on the convex side whichever way the patch's normal points: mean radius 10 + k t
+    thick = develop(surf, thickness=1.0, kfactor=0.5)
+    assert rel(thick.area, 0.5 * math.pi * 10.5 * 20.0) < 1e-12
+
+
 # ---------------------------------------------------------------------------
 # the composite: the rectangle-to-round transition of examples/flat_transition.py
 # ---------------------------------------------------------------------------
