@@ -85,9 +85,9 @@ _PLAIN = (str, bool, numbers.Integral, numbers.Real, np.bool_, type(None))
 
 
 def _plain(value: Any) -> bool:
-    if isinstance(value, (tuple, list)):
+    if isinstance(value, tuple | list):
         return all(_plain(v) for v in value)
-    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_, numbers.Integral)):
+    if isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_ | numbers.Integral):
         return bool(np.isfinite(float(value)))
     return isinstance(value, _PLAIN)
 
@@ -150,7 +150,7 @@ def _one_line(name: str, value: Any, *, optional: bool = False, empty: bool = Tr
 
 
 def _equations(equations: Any) -> tuple[str, ...]:
-    if isinstance(equations, str) or not isinstance(equations, (tuple, list)):
+    if isinstance(equations, str) or not isinstance(equations, tuple | list):
         raise ValueError(f"equations: expected a tuple of str such as ('6-1',), got {equations!r}")
     for e in equations:
         if not isinstance(e, str) or not e.strip():
@@ -159,7 +159,7 @@ def _equations(equations: Any) -> tuple[str, ...]:
 
 
 def _solid(solid: Any) -> Any:
-    if isinstance(solid, (bool, np.bool_)):
+    if isinstance(solid, bool | np.bool_):
         return bool(solid)
     if isinstance(solid, str) and solid == "auto":
         return solid
@@ -212,7 +212,7 @@ class BookValue:
         if not isinstance(self.erratum, str):
             raise ValueError(f"erratum: expected a str, got {type(self.erratum).__name__}")
 
-    def computed(self, surface: "Surface") -> np.ndarray:
+    def computed(self, surface: Surface) -> np.ndarray:
         """The point parasurf computes at ``params``."""
         return surface.evaluate(*self.params)
 
@@ -276,7 +276,7 @@ class Part:
             raise ValueError(f"surface: expected a parasurf Surface, got {type(self.surface).__name__}")
         _one_line("description", self.description)
         _one_line("flag", self.flag, optional=True, empty=False)
-        if isinstance(self.book, BookValue) or not isinstance(self.book, (tuple, list)):
+        if isinstance(self.book, BookValue) or not isinstance(self.book, tuple | list):
             raise ValueError(f"book: expected a tuple of BookValue, got {type(self.book).__name__}")
         for b in self.book:
             if not isinstance(b, BookValue):

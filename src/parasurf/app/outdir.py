@@ -1,0 +1,169 @@
+"""One writer per output folder, and what a run leaves in it.
+
+:func:`claimed` holds the folder for a run: it takes the lock ``.parasurf.lock`` in the folder
+(``fcntl.flock``, released when the run ends or its process dies, however it dies), so that
+a second run into the same folder waits up to :data:`LOCK_WAIT` seconds and then says the
+folder is in use; and, holding it, removes the temporary files of :mod:`parasurf.io.atomic`
+that killed runs left behind. So ``report.json`` always describes the files beside it.
+
+:func:`terminate_as_interrupt` makes SIGTERM what Ctrl-C is (:class:`Terminated`, a
+``KeyboardInterrupt``): every cleanup that runs for one runs for the other.
+"""
+from __future__ import annotations
+
+import contextlib
+import datetime
+import functools
+import os
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+from ..errors import UserError
+from ..io import atomic
+
+try:
+    import fcntl
+except ImportError:  # Windows: no advisory locks; one writer per folder is then the user's to keep
+    fcntl = None  # type: ignore[assignment]
+
+__all__ = ["LOCK_NAME", "LOCK_WAIT", "claimed", "Terminated", "terminate_as_interrupt", "EXIT_TERMINATED"]
+
+#: the lock file of an output folder (kept: removing it would let a third run lock another file)
+LOCK_NAME = ".parasurf.lock"
+#: seconds a run waits for another run to release the folder; the environment variable
+#: PARASURF_LOCK_WAIT overrides it (a number of seconds, 0 = do not wait)
+LOCK_WAIT = 10.0
+#: seconds between two attempts to take the lock
+_POLL = 0.1
+#: exit status after SIGTERM (128 + 15, as a shell reports a process it ended)
+EXIT_TERMINATED = 128 + signal.SIGTERM
+
+
+def _lock_wait() -> float:
+    text = os.environ.get("PARASURF_LOCK_WAIT")
+    if text is None:
+        return LOCK_WAIT
+    try:
+        wait = float(text)
+    except ValueError:
+        raise UserError(f"PARASURF_LOCK_WAIT: expected a number of seconds, got {text!r}") from None
+    if not wait >= 0:
+        raise UserError(f"PARASURF_LOCK_WAIT: expected a number of seconds >= 0, got {text!r}")
+    return wait
+
+
+def _holder(path: Path) -> str:
+    """Who holds the lock, as its holder wrote it (pid and start), for the message."""
+    with contextlib.suppress(OSError, UnicodeDecodeError):
+        text = " ".join(path.read_text(encoding="utf-8").split())
+        if text:
+            return f" ({text})"
+    return ""
+
+
+def _lock(folder: Path, wait: float) -> int:
+    """A descriptor of ``folder``'s lock file holding its exclusive lock; UserError after ``wait`` s."""
+    path = folder / LOCK_NAME
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as exc:
+        raise UserError(f"{folder}: cannot create the folder's lock file ({exc.strerror or exc})") from None
+    deadline = time.monotonic() + wait
+    while True:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            break
+        except BlockingIOError:
+            if time.monotonic() >= deadline:
+                os.close(fd)
+                raise UserError(f"{folder}: the output folder is in use by another parasurf run{_holder(path)}; "
+                                f"waited {wait:g} s (let it finish, or choose another folder with -o)") from None
+            time.sleep(_POLL)
+        except BaseException:
+            os.close(fd)
+            raise
+    return fd
+
+
+def _sign(fd: int) -> None:
+    """Write who holds the lock into the lock file (read by a run that finds it taken)."""
+    now = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
+    with contextlib.suppress(OSError):
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"pid {os.getpid()}, since {now}\n".encode(), 0)
+
+
+def _remove_stale(folder: Path, before: float) -> list[Path]:
+    """Temporary files of killed runs, in the folder and its subfolders (pictures/)."""
+    removed = atomic.remove_stale(folder, before)
+    with contextlib.suppress(OSError):
+        for sub in folder.iterdir():
+            if sub.is_dir() and not sub.is_symlink():
+                removed += atomic.remove_stale(sub, before)
+    return removed
+
+
+@contextlib.contextmanager
+def claimed(folder, wait: float | None = None) -> Iterator[list[Path]]:
+    """Hold an output folder for one run: its lock, and no temporary file of a dead run in it.
+
+    Parameters
+    ----------
+    folder : path or None
+        The output folder, which must exist (``None``: nothing to hold, for runs that write nothing).
+    wait : float, optional
+        Seconds to wait for another run to release it; default :data:`LOCK_WAIT` (or the
+        environment's PARASURF_LOCK_WAIT).
+
+    Yields
+    ------
+    list of Path
+        The stale temporary files removed.
+
+    Raises
+    ------
+    UserError
+        Another run still holds the folder after ``wait`` seconds, or the lock file cannot be made.
+    """
+    if folder is None or fcntl is None:
+        yield []
+        return
+    folder = Path(folder)
+    started = time.time()
+    fd = _lock(folder, _lock_wait() if wait is None else float(wait))
+    try:
+        _sign(fd)
+        yield _remove_stale(folder, started)
+    finally:
+        os.close(fd)  # releases the lock
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived: handled exactly like an interrupt (Ctrl-C), then exit status 143."""
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    # Once: a second SIGTERM must not cut short the cleanup the first one started.
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise Terminated("SIGTERM")
+
+
+def terminate_as_interrupt(func: Callable[..., Any]) -> Callable[..., Any]:
+    """Run ``func`` with SIGTERM raising :class:`Terminated`, then restore the previous handler.
+
+    Only in the main thread (where Python runs signal handlers); elsewhere ``func`` runs as is.
+    """
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        if threading.current_thread() is not threading.main_thread():
+            return func(*args, **kwargs)
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+        try:
+            return func(*args, **kwargs)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+    return wrapper
