@@ -1275,6 +1275,9 @@ class FlatPattern:
     overlaps : bool
         The outline crosses itself (a strip wound more than once round, a fan of more than 2 pi):
         the development is right but cannot be cut from one sheet; cut it with more seams.
+    bbox : (float, float, float, float)
+        (xmin, ymin, xmax, ymax) of the outline (curves and arcs sampled to 1e-3 of the perimeter,
+        so within that of the true box).
     param_names : (str, str)
     domain : ((float, float), (float, float))
         The surface's parameters and domain, in which :meth:`map` and :meth:`inverse` work.
@@ -1294,6 +1297,7 @@ class FlatPattern:
     seam: float | None
     closed_up: bool
     overlaps: bool
+    bbox: tuple[float, float, float, float]
     param_names: tuple[str, str]
     domain: tuple[tuple[float, float], tuple[float, float]]
     transposed: bool
@@ -1314,12 +1318,6 @@ class FlatPattern:
         tol = 1e-9 * max(self.perimeter, 1e-300)
         breaks = sum(math.dist(a.end, b.start) > tol for a, b in zip(self.outline, self.outline[1:]))
         return 1 + int(breaks)
-
-    @property
-    def bbox(self) -> tuple[float, float, float, float]:
-        """(xmin, ymin, xmax, ymax) of the outline (curves and arcs sampled finely)."""
-        pts = np.concatenate([s.points(1e-4 * max(self.perimeter, 1e-300)).points for s in self.outline])
-        return (float(pts[:, 0].min()), float(pts[:, 1].min()), float(pts[:, 0].max()), float(pts[:, 1].max()))
 
     def _view_params(self, u: Any, w: Any) -> tuple[FloatArray, FloatArray]:
         (u0, u1), (w0, w1) = self.domain
@@ -1388,8 +1386,9 @@ def developability(surface: Surface, samples: Any = (33, 33),
     return Developability(ok, scan.max_abs_K, scan.at, scan.K_size2, scan.size, tolerances.developable, reason)
 
 
-def _overlaps(outline: tuple[Segment, ...]) -> bool:
-    """True when two non-adjacent chords of the outline (sampled to 1e-3 of its perimeter) cross."""
+def _overlaps_and_box(outline: tuple[Segment, ...]) -> tuple[bool, tuple[float, float, float, float]]:
+    """Whether two non-adjacent chords of the outline (sampled to 1e-3 of its perimeter) cross, and
+    the bounding box of those samples."""
     perimeter = sum(s.length for s in outline)
     tol = 1e-9 * perimeter
     loops: list[list[FloatArray]] = []
@@ -1399,7 +1398,10 @@ def _overlaps(outline: tuple[Segment, ...]) -> bool:
             loops[-1].append(pts[1:])
         else:
             loops.append([pts])
-    return any(_crossing(np.concatenate(loop)) for loop in loops)
+    allpts = np.concatenate([np.concatenate(loop) for loop in loops])
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+    return any(_crossing(np.concatenate(loop)) for loop in loops), box
 
 
 def _crossing(p: FloatArray) -> bool:
@@ -1549,7 +1551,7 @@ def develop(surface: Surface, *, samples: Any = (33, 33), kfactor: Any = DEFAULT
     seam_w = param.seam if (param.closed and not closed_up) else None
     return FlatPattern(dev.kind, dev.method, outline, _bend_lines(dev, pieces, rulings), pieces, proof,
                        thickness, kfactor, -offset if transposed else offset, seam_w, closed_up,
-                       _overlaps(outline), surface.param_names, surface.domain, transposed, dev)
+                       *_overlaps_and_box(outline), surface.param_names, surface.domain, transposed, dev)
 
 
 def develop_faces(surface: Surface, **options: Any) -> list[FlatPattern]:

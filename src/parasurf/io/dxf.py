@@ -135,8 +135,8 @@ def _(segment: CurveSegment, msp: Any, chord: float, spline: bool) -> _Budget:
 def _new_document(unit: str) -> Any:
     import ezdxf
 
-    # setup: the standard linetypes (DASHED) and text styles
-    doc = ezdxf.new("R2010", setup=True)  # type: ignore[attr-defined]
+    # the standard linetypes (DASHED for the bend lines); TEXT uses the default style
+    doc = ezdxf.new("R2010", setup=["linetypes"])  # type: ignore[attr-defined]
     doc.header["$INSUNITS"] = INSUNITS[unit]
     doc.header["$MEASUREMENT"] = 0 if unit == "inch" else 1
     for name, color, linetype in _LAYERS:
