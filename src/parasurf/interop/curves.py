@@ -216,6 +216,15 @@ def curve_input(curve: Curve, n_points: int = DEFAULT_POINTS, kinds=KINDS) -> Cu
     Returns
     -------
     CurveInput
+
+    Examples
+    --------
+    >>> import parasurf as ps
+    >>> from parasurf.interop.curves import curve_input
+    >>> curve_input(ps.Polyline([[0, 0], [1, 0], [1, 1]])).describe()
+    'polyline (exact)'
+    >>> curve_input(ps.Hyperbola(1.0, 1.0, 1.0), n_points=21).describe()
+    'spline through 21 points of the exact curve'
     """
     if not isinstance(curve, Curve):
         raise ValueError(f"curve: expected a parasurf Curve, got {type(curve).__name__}")

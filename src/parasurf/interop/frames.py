@@ -306,6 +306,16 @@ def frame_diagnosis(sweep_surface: Sweep, shape: Any, n: int = 101, threshold: f
     Returns
     -------
     FrameDiagnosis
+
+    Examples
+    --------
+    >>> import importlib
+    >>> from parasurf.interop import frame_diagnosis, operations
+    >>> ex66 = importlib.import_module("parasurf.examples.ex6_06_square_sweep").PARTS[0].surface
+    >>> frenet = [op for op in operations(ex66, libraries=("build123d",)) if op.options["is_frenet"]][0]
+    >>> d = frame_diagnosis(ex66, frenet.shape, n=41)
+    >>> [round(s, 6) for s in d.inflections], d.twist_start, round(d.max_twist, 3)
+    ([0.5], 0.5, 3.142)
     """
     if not isinstance(sweep_surface, Sweep):
         raise ValueError(f"sweep_surface: expected a parasurf Sweep or PathSweep, got {type(sweep_surface).__name__}")

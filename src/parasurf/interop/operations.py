@@ -26,6 +26,7 @@ from ..analytic.curves import Line
 from ..analytic.surfaces.revolution import Revolution
 from ..analytic.surfaces.ruled import Bilinear, Ruled
 from ..analytic.surfaces.sweep import Sweep
+from ..check import cross_check
 from ..errors import KernelError
 from ..kernel import topo
 from ..tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -353,6 +354,13 @@ def operations(surface: Surface, *, libraries=("build123d", "cadquery"), n_point
     -------
     list of Operation
         In library order, then construction, then mode; ``error`` set where the library raised.
+
+    Examples
+    --------
+    >>> import parasurf as ps
+    >>> from parasurf.interop import operations
+    >>> [(op.library, op.call) for op in operations(ps.Cylinder(1.0, 2.0))][0]
+    ('build123d', 'Shell.revolve(Wire(Line((0, 1, 0), (2, 1, 0))), 360, Axis((0, 0, 0), (1, 0, 0)))')
     """
     if not isinstance(surface, Surface):
         raise ValueError(f"surface: expected a parasurf Surface, got {type(surface).__name__}")
@@ -402,7 +410,6 @@ def _check_one(surface: Surface, op: Operation, samples, size: float, volume_ref
         return _failed(op, f"the library raised: {op.error}")
     exact = op.inputs_exact and op.kernel_tolerance == 0.0
     tolerance = None if exact else tolerances.distance * size + op.budget() + op.kernel_tolerance
-    from ..check import cross_check
     try:
         report = cross_check(surface, topods(op.shape), samples=samples, tolerance=tolerance,
                              self_intersection_timeout=timeout, tolerances=tolerances)
@@ -452,6 +459,14 @@ def check_operations(surface: Surface, ops: list[Operation], samples=DEFAULT_SAM
     list of Operation
         New records with the check's fields set; an operation whose library raised is
         ``passed=False`` with the library's words in ``reasons``.
+
+    Examples
+    --------
+    >>> import parasurf as ps
+    >>> from parasurf.interop import check_operations, operations
+    >>> cone = ps.Cone(1.0, 2.0, 3.0)
+    >>> [(op.passed, op.max_distance < 1e-12) for op in check_operations(cone, operations(cone), (9, 9))]
+    [(True, True), (True, True)]
     """
     size = _surface_size(surface)
     volume_ref = reference_volume(surface)

@@ -61,6 +61,16 @@ def sweep_path(surface: Sweep) -> SweepPath:
     Returns
     -------
     SweepPath
+
+    Examples
+    --------
+    >>> import importlib, numpy as np
+    >>> from parasurf.interop.paths import sweep_path
+    >>> ex66 = importlib.import_module("parasurf.examples.ex6_06_square_sweep").PARTS[0].surface
+    >>> np.round(sweep_path(ex66).path.evaluate(np.array([0.0, 0.5, 1.0])), 12) + 0.0
+    array([[ 0.,  0.,  0.],
+           [ 5., -1.,  0.],
+           [10., -2.,  0.]])
     """
     s0, s1 = surface.s_range
     section = surface.profile.transform(np.asarray(surface.sweep_transform(np.asarray(s0, dtype=float))))

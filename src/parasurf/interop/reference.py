@@ -29,6 +29,8 @@ _EDGE_SAMPLES = 65
 _GEOM_TOL = 1e-9
 #: relative change of two successive refinements that ends the quadrature
 _RTOL = 1e-13
+#: a jump across a breakpoint larger than this (relative to the size) is a discontinuity
+_JUMP = 1e-5
 #: cap on the quadrature points of one estimate (memory stays bounded: ~150 MB at the cap)
 _MAX_POINTS = 1 << 20
 
@@ -121,13 +123,31 @@ def _side_flux(surface: Surface, centre: np.ndarray) -> float:
     return float(_converge(estimate, _max_panels(int(np.sqrt(_MAX_POINTS / spans)), 1)))
 
 
+def _continuous(surface: Surface, size: float) -> bool:
+    """No jump across an interior breakpoint, where a path sweep turns its section at a polyline
+    corner (the surface then bounds no solid: the corner's wedge is missing)."""
+    (u0, u1), (v0, v1) = surface.domain
+    bu, bv = surface.breakpoints()
+    us, vs = np.linspace(u0, u1, _EDGE_SAMPLES), np.linspace(v0, v1, _EDGE_SAMPLES)
+    for b in (x for x in bu if u0 < x < u1):
+        side = surface.grid(np.array([b - 1e-7 * (u1 - u0), b + 1e-7 * (u1 - u0)]), vs)
+        if np.max(np.linalg.norm(side[0] - side[1], axis=-1)) > _JUMP * size:
+            return False
+    for b in (x for x in bv if v0 < x < v1):
+        side = surface.grid(us, np.array([b - 1e-7 * (v1 - v0), b + 1e-7 * (v1 - v0)]))
+        if np.max(np.linalg.norm(side[:, 0] - side[:, 1], axis=-1)) > _JUMP * size:
+            return False
+    return True
+
+
 def reference_volume(surface: Surface) -> float | None:
     """Volume of the solid a CAD operation should give for ``surface``, or None when there is none.
 
     A surface closed in both directions: :func:`parasurf.analytic.measure.volume`. Closed in one
     direction (glued edges or poles) with planar end curves in the other: the capped volume of
     the module docstring (Ex. 6-6's bar, a partial revolution of a closed profile, a ruled loft
-    between closed planar sections). Otherwise None.
+    between closed planar sections) -- provided the surface does not jump across a breakpoint.
+    Otherwise None.
 
     Parameters
     ----------
@@ -136,6 +156,14 @@ def reference_volume(surface: Surface) -> float | None:
     Returns
     -------
     float or None
+
+    Examples
+    --------
+    >>> import numpy as np, parasurf as ps
+    >>> from parasurf.interop.reference import reference_volume
+    >>> square = ps.Polyline([[0, 1, 0], [1, 1, 0], [1, 2, 0], [0, 2, 0]], closed=True)
+    >>> round(reference_volume(ps.Revolution(square, angle=1.0)), 12)    # Pappus: 1 x 1.5 x 1
+    1.5
     """
     closed = measure.volume(surface)
     if closed is not None:
@@ -150,7 +178,7 @@ def reference_volume(surface: Surface) -> float | None:
         return None
     closed_first = glued_u
     ends = (grid[:, 0], grid[:, -1]) if closed_first else (grid[0], grid[-1])
-    if not all(_planar(e, tol) for e in ends):
+    if not all(_planar(e, tol) for e in ends) or not _continuous(surface, _size(grid)):
         return None
     centre = grid.reshape(-1, 3).mean(axis=0)
     lo, hi = (v0, v1) if closed_first else (u0, u1)

@@ -28,6 +28,13 @@ def topods(obj: Any) -> TopoDS_Shape:
     Returns
     -------
     TopoDS_Shape
+
+    Examples
+    --------
+    >>> import cadquery
+    >>> from parasurf.interop.shapes import topods
+    >>> topods(cadquery.Workplane("XY").box(1, 2, 3)).ShapeType().name
+    'TopAbs_SOLID'
     """
     return topo.to_topods(obj)
 
