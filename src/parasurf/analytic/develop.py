@@ -184,7 +184,8 @@ class ArcSegment:
 
 @dataclass(frozen=True)
 class CurveSegment:
-    """A developed curve that is neither straight nor circular, P(t) for t from ``t0`` to ``t1``.
+    """A developed curve that is neither straight nor circular, P(t) = ``evaluate(t)`` (n, 2) for t
+    from ``t0`` to ``t1``.
 
     ``length`` and ``green`` are integrated from the exact map (Gauss-Legendre), not from a polyline.
     """
@@ -193,9 +194,8 @@ class CurveSegment:
     t1: float
     length: float
     green: float
+    evaluate: Callable[[FloatArray], FloatArray] = field(repr=False, compare=False)
     edge: str = ""
-    evaluate: Callable[[FloatArray], FloatArray] = field(default=lambda t: np.zeros(t.shape + (2,)),
-                                                          repr=False, compare=False)
 
     @property
     def start(self) -> tuple[float, float]:
@@ -613,8 +613,7 @@ class _Development:
         _, pt = self.jacobian(uu, t)
         length = float(np.sum(wt * np.linalg.norm(pt, axis=-1)))
         green = 0.5 * float(np.sum(wt * _cross2(p, pt)))
-        return CurveSegment(float(ta), float(tb), abs(length), green, name,
-                            functools.partial(self._edge_points, u))
+        return CurveSegment(float(ta), float(tb), abs(length), green, functools.partial(self._edge_points, u), name)
 
     def _edge_points(self, u: float, t: FloatArray) -> FloatArray:
         t = np.asarray(t, dtype=float)
