@@ -39,6 +39,8 @@ MAX_SAMPLES_PER_DIRECTION = 1024
 MAX_SAMPLES = 512 * 512
 #: a plate thicker than the part's own size (bounding-box diagonal) is no plate but a mistake of units
 MAX_THICKNESS_PER_SIZE = 1.0
+#: where a thickness puts the material (``Part.side``), as ``brep.build`` and ``solid_measures`` take it
+SIDES = ("outside", "inside", "both")
 
 
 def check_name(name: Any) -> str:
@@ -78,7 +80,7 @@ def _tolerance_option(value: Any) -> Any:
 #: ``to_brep`` keywords a part may pass in ``build_options``, each with its check (value -> value)
 BUILD_OPTIONS = {"tolerance": _tolerance_option}
 #: keywords that are fields of the part itself
-_FIELD_OPTIONS = ("solid", "thickness")
+_FIELD_OPTIONS = ("solid", "thickness", "side")
 #: value types other build options may have (stand-in builders of the tests read such options):
 #: plain data, so that a part can be copied, sent to a worker and reported
 _PLAIN = (str, bool, numbers.Integral, numbers.Real, np.bool_, type(None))
@@ -249,8 +251,11 @@ class Part:
         Cross-check grid: each >= 2 and <= ``MAX_SAMPLES_PER_DIRECTION``, at most ``MAX_SAMPLES`` in all.
     build_options : dict
         Extra keyword arguments for ``to_brep``: those of ``BUILD_OPTIONS`` are checked there
-        (``tolerance``); ``solid`` and ``thickness`` are fields of the part; any other must be
+        (``tolerance``); ``solid``, ``thickness`` and ``side`` are fields of the part; any other must be
         plain data. Copied, so that changing the caller's dict later does not change the part.
+    side : {"outside", "inside", "both"}
+        With ``thickness``: the material lies along the analytic normal Q_u x Q_v (Eq. 6-13), against
+        it, or half on each side.
 
     Raises
     ------
@@ -269,6 +274,7 @@ class Part:
     flag: str | None = None
     samples: tuple[int, int] = (64, 64)
     build_options: dict = field(default_factory=dict)
+    side: str = "outside"
 
     def __post_init__(self) -> None:
         check_name(self.name)
@@ -285,5 +291,7 @@ class Part:
                    "solid": _solid(self.solid), "samples": _samples(self.samples), "book": tuple(self.book),
                    "build_options": _build_options(self.build_options)}
         checked["thickness"] = _thickness(self.thickness, self.surface)
+        if not (isinstance(self.side, str) and self.side in SIDES):
+            raise ValueError(f"side: expected one of {', '.join(map(repr, SIDES))}, got {self.side!r}")
         for key, value in checked.items():
             object.__setattr__(self, key, value)  # frozen: the checked, normalised value is the field
