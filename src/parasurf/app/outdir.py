@@ -137,6 +137,7 @@ def claimed(folder, wait: float | None = None) -> Iterator[list[Path]]:
     fd = _lock(folder, _lock_wait() if wait is None else float(wait))
     try:
         _sign(fd)
+        atomic.pause_at("locked")
         yield _remove_stale(folder, started)
     finally:
         os.close(fd)  # releases the lock
@@ -146,10 +147,19 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM arrived: handled exactly like an interrupt (Ctrl-C), then exit status 143."""
 
 
-def _raise_terminated(signum: int, frame: Any) -> None:
-    # Once: a second SIGTERM must not cut short the cleanup the first one started.
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    raise Terminated("SIGTERM")
+def _handler(owner: int) -> Callable[[int, Any], None]:
+    """The SIGTERM handler of process ``owner``: Terminated there, the default elsewhere."""
+    def terminated(signum: int, frame: Any) -> None:
+        if os.getpid() != owner:
+            # A child forked while the handler was set (the kernel forks for its checks):
+            # SIGTERM ends it as it would have, quietly.
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGTERM)
+            return
+        # Once: a second SIGTERM must not cut short the cleanup the first one started.
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        raise Terminated("SIGTERM")
+    return terminated
 
 
 def terminate_as_interrupt(func: Callable[..., Any]) -> Callable[..., Any]:
@@ -161,7 +171,7 @@ def terminate_as_interrupt(func: Callable[..., Any]) -> Callable[..., Any]:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         if threading.current_thread() is not threading.main_thread():
             return func(*args, **kwargs)
-        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+        previous = signal.signal(signal.SIGTERM, _handler(os.getpid()))
         try:
             return func(*args, **kwargs)
         finally:

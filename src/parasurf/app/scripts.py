@@ -179,6 +179,10 @@ def _child_main(paths: list[str]) -> None:
     Events: ``{"ready": true}`` once parasurf is imported, ``{"begin": i}`` before script ``i``,
     then ``{"ok": true}`` or ``{"error": message}`` (the one-line UserError of loading here).
     """
+    with contextlib.suppress(ImportError, ValueError, OSError):
+        import resource  # POSIX: a script that crashes here leaves no core file behind
+
+        resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
     report = os.fdopen(os.dup(1), "w", encoding="utf-8")
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)  # a script's prints (Python or C level) must not mix with the events

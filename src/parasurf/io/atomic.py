@@ -15,6 +15,7 @@ import errno
 import os
 import re
 import tempfile
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -24,7 +25,8 @@ try:
 except ImportError:  # Windows: no advisory locks; a temporary file then never counts as held
     fcntl = None  # type: ignore[assignment]
 
-__all__ = ["atomic_write", "write_bytes", "UMASK", "NoSpace", "is_temporary", "remove_stale", "TEMP_SUFFIX"]
+__all__ = ["atomic_write", "write_bytes", "UMASK", "NoSpace", "is_temporary", "remove_stale", "TEMP_SUFFIX",
+           "pause_at", "PAUSE_VARIABLE"]
 
 # Read once so that a finished file gets the permissions an ordinary open() would give
 # (mkstemp makes 0600 files); os.umask can only be read by setting it.
@@ -39,6 +41,27 @@ _NO_ROOM = (errno.ENOSPC, errno.EDQUOT)
 #: free bytes under which a writer's failure is taken for the file system being full: kernel
 #: writers (OCCT's STL and glTF) only report that they failed, not why
 _FULL_BELOW = 1 << 20
+
+
+#: fault injection: ``STAGE=SECONDS[,STAGE=SECONDS...]`` makes :func:`pause_at` sleep at those
+#: stages, so that a test can kill a run at a known point (tests/test_reliability_faults.py)
+PAUSE_VARIABLE = "PARASURF_FAULT_PAUSE"
+
+
+def pause_at(stage: str) -> None:
+    """Sleep as long as ``PARASURF_FAULT_PAUSE`` says for ``stage`` (not at all when it is unset).
+
+    Stages: ``written`` (a temporary file is whole, before its check), ``checked`` (before the
+    rename), ``locked`` (a run has just taken its output folder's lock).
+    """
+    spec = os.environ.get(PAUSE_VARIABLE)
+    if not spec:
+        return
+    for item in spec.split(","):
+        name, _, seconds = item.partition("=")
+        if name.strip() == stage:
+            with contextlib.suppress(ValueError):
+                time.sleep(max(float(seconds), 0.0))
 
 
 class NoSpace(OSError):
@@ -166,7 +189,9 @@ def atomic_write(target: Path, produce: Callable[[str], None], check: Callable[[
     try:
         produce(tmp)
         _fsync_file(tmp)
+        pause_at("written")
         result = check(tmp) if check is not None else None
+        pause_at("checked")
         os.chmod(tmp, 0o666 & ~UMASK)
         os.replace(tmp, target)
     except BaseException as exc:
