@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
 from OCP.BRepGProp import BRepGProp
 from OCP.GeomAbs import GeomAbs_Shape
 from OCP.GProp import GProp_GProps
@@ -26,7 +27,7 @@ from . import evaluate, topo
 
 __all__ = ["Props", "props", "solid_props", "FaceArea", "face_area", "SolidVolume", "solid_volume",
            "volume_gk", "PROPS_EPS", "AREA_PIECES", "PLANE_EPS", "GPROP_EPS", "QUADRATURE_CONVERGED",
-           "VOLUME_SANITY"]
+           "VOLUME_SANITY", "DIVISION_AGREEMENT", "UNDIVIDED_ERROR"]
 
 #: relative accuracy asked of OCCT's integration of volume and area, per face; the
 #: fixed-order default is off by 4e-4 on a rational B-spline sphere.
@@ -48,6 +49,15 @@ QUADRATURE_CONVERGED = 1e-14
 #: orientation the sum got wrong); GProp's figure is then taken
 VOLUME_SANITY = 1e-3
 
+#: the pieces' area and volume must be GProp's undivided figures to this (relative), their centroid
+#: to this times the bounding-box diagonal: the undivided figures miss by 4e-5 at most, a face
+#: lost or emptied by the division by far more. Otherwise the undivided figures are taken.
+DIVISION_AGREEMENT = 1e-3
+
+#: relative error estimate of GProp's undivided figures where they replace a division that failed
+#: the agreement check (the worst undivided miss measured at ``PROPS_EPS`` is 4e-5)
+UNDIVIDED_ERROR = 1e-4
+
 #: accuracy asked of ``VolumePropertiesGK``, the quick whole-solid volume of validity checks
 GK_EPS = 1e-10
 
@@ -58,7 +68,10 @@ class Props:
 
     ``volume`` is None for a shape without solids; ``centroid`` is then the area centroid.
     ``area_error`` and ``volume_error`` estimate the absolute error of the figures (the stopping
-    bounds of the rules used, see :func:`face_area` and :func:`solid_volume`).
+    bounds of the rules used, see :func:`face_area` and :func:`solid_volume`). ``centroid_method``
+    says how the centroid was obtained: "gprop-spans" (GProp over the divided shape) or
+    "gprop-whole" (the division failed its agreement check, ``DIVISION_AGREEMENT``: GProp on the
+    undivided shape).
     """
 
     volume: float | None
@@ -66,6 +79,7 @@ class Props:
     centroid: tuple[float, float, float]
     area_error: float = 0.0
     volume_error: float | None = None
+    centroid_method: str = "gprop-spans"
 
 
 @dataclass(frozen=True)
@@ -77,8 +91,9 @@ class FaceArea:
     area : float
         The accurate figure.
     method : str
-        "quadrature" (Gauss-Legendre on the face geometry), "gprop" (a plane) or "gprop-spans"
-        (GProp over small pieces).
+        "quadrature" (Gauss-Legendre on the face geometry), "gprop" (a plane), "gprop-spans"
+        (GProp over small pieces) or "gprop-whole" (GProp on the whole face: its division failed
+        the agreement check, see ``DIVISION_AGREEMENT``).
     gprop : float
         GProp's plain whole-face figure (Eps 1e-9; 1e-12 on planes), for comparison.
     error : float
@@ -93,11 +108,29 @@ class FaceArea:
 
 @dataclass(frozen=True)
 class SolidVolume:
-    """The volume of one solid: figure, method ("quadrature" or "gprop-spans") and error estimate."""
+    """The volume of one solid: figure, method ("quadrature", "gprop-spans" or "gprop-whole", see
+    :class:`FaceArea`) and error estimate."""
 
     volume: float
     method: str
     error: float
+
+
+def _unshared(shape: TopoDS_Shape) -> TopoDS_Shape:
+    """A deep copy of ``shape`` in which every face has a surface (and its edges pcurves) of its own.
+
+    Builders leave several faces on one surface: the four quarter faces of a ruled circle
+    (Eq. 6-43) all sit on the one ring-shaped B-spline, each trimmed to its quarter. The
+    dividers of ShapeUpgrade re-base face after face on its own segment of the surface, and
+    the pcurve records of the shared edges, keyed by surface and location, go with the first
+    face: the others keep an edge without a curve on their new surface (BRepCheck:
+    NoCurveOnSurface), for which GProp gives 0 alone and the first face's figures in the whole
+    (the closed ruled cylinder came out centred on one quarter), and ShapeDivideArea drops them.
+    """
+    try:
+        return BRepBuilderAPI_Copy(shape, True, False).Shape()
+    except Exception as exc:  # noqa: BLE001
+        raise KernelError("BRepBuilderAPI_Copy", str(exc)) from None
 
 
 def _spans(shape: TopoDS_Shape) -> TopoDS_Shape:
@@ -107,27 +140,31 @@ def _spans(shape: TopoDS_Shape) -> TopoDS_Shape:
     B-spline profile of a revolved bottle they are off by 2.5e-5 (adaptive Gauss) or 9e-8
     (Gauss-Kronrod, which reports 2.6e-6). Cut at the knots (C3 criterion, which every
     knot of a cubic breaks) each face is one polynomial or analytic patch. The input is
-    not touched.
+    not touched; the division works on an :func:`_unshared` copy.
     """
     try:
-        div = ShapeUpgrade_ShapeDivideContinuity(shape)
+        div = ShapeUpgrade_ShapeDivideContinuity(_unshared(shape))
         div.SetSurfaceCriterion(GeomAbs_Shape.GeomAbs_C3)
         div.SetBoundaryCriterion(GeomAbs_Shape.GeomAbs_C3)
         div.SetPCurveCriterion(GeomAbs_Shape.GeomAbs_C3)
         div.Perform()
         out = div.Result()
+    except KernelError:
+        raise
     except Exception as exc:  # noqa: BLE001
         raise KernelError("ShapeUpgrade_ShapeDivideContinuity", str(exc)) from None
     return shape if out.IsNull() else out
 
 
 def _pieces(shape: TopoDS_Shape, max_area: float) -> TopoDS_Shape:
-    """A copy of ``shape`` with every face cut into pieces of at most ``max_area``."""
+    """A copy of ``shape`` with every face cut into pieces of at most ``max_area`` (of an :func:`_unshared` copy)."""
     try:
-        div = ShapeUpgrade_ShapeDivideArea(shape)
+        div = ShapeUpgrade_ShapeDivideArea(_unshared(shape))
         div.MaxArea = max_area
         div.Perform()
         out = div.Result()
+    except KernelError:
+        raise
     except Exception as exc:  # noqa: BLE001
         raise KernelError("ShapeUpgrade_ShapeDivideArea", str(exc)) from None
     return shape if out.IsNull() else out
@@ -135,13 +172,33 @@ def _pieces(shape: TopoDS_Shape, max_area: float) -> TopoDS_Shape:
 
 @dataclass(frozen=True)
 class _Spanwise:
-    """GProp over small pieces: the figures, and how much they moved from the knot-cut ones."""
+    """GProp over small pieces: the figures, and how much they moved from the knot-cut ones.
+
+    ``divided`` is False when the divided shape failed :func:`_agrees` and GProp's undivided
+    figures were taken instead (the changes are then ``UNDIVIDED_ERROR`` of the figures).
+    """
 
     area: float
     area_change: float
     volume: float | None
     volume_change: float | None
     centroid: tuple[float, float, float]
+    divided: bool = True
+
+    @property
+    def method(self) -> str:
+        """"gprop-spans" (GProp over the pieces) or "gprop-whole" (undivided: the division failed its check)."""
+        return "gprop-spans" if self.divided else "gprop-whole"
+
+
+@dataclass(frozen=True)
+class _Figures:
+    """GProp's figures of one shape: area, volume (None without solids) and centroid ``(3,)``
+    (of the volume with solids, else of the area)."""
+
+    area: float
+    volume: float | None
+    centroid: np.ndarray
 
 
 def _gprop(shape, volume: bool) -> GProp_GProps:
@@ -151,6 +208,35 @@ def _gprop(shape, volume: bool) -> GProp_GProps:
     else:
         BRepGProp.SurfaceProperties_s(shape, g, PROPS_EPS)
     return g
+
+
+def _figures(shape, with_volume: bool) -> _Figures:
+    surface = _gprop(shape, volume=False)
+    measure = _gprop(shape, volume=True) if with_volume else surface
+    centre = measure.CentreOfMass()
+    return _Figures(float(surface.Mass()), float(measure.Mass()) if with_volume else None,
+                    np.array([centre.X(), centre.Y(), centre.Z()]))
+
+
+def _agrees(divided: _Figures, whole: _Figures, size: float) -> bool:
+    """The divided shape's figures are the undivided ones to ``DIVISION_AGREEMENT``.
+
+    Area and volume relative to the undivided figure, the centroid relative to ``size`` (the
+    bounding-box diagonal). A face lost, emptied or moved by the division changes them by far
+    more than GProp's undivided figures miss (4e-5 at most).
+    """
+    bound = DIVISION_AGREEMENT
+    if not abs(divided.area - whole.area) <= bound * whole.area:
+        return False
+    if whole.volume is not None and not abs(divided.volume - whole.volume) <= bound * abs(whole.volume):
+        return False
+    return bool(np.linalg.norm(divided.centroid - whole.centroid) <= bound * size)
+
+
+def _undivided(whole: _Figures) -> _Spanwise:
+    volume_change = None if whole.volume is None else UNDIVIDED_ERROR * abs(whole.volume)
+    return _Spanwise(whole.area, UNDIVIDED_ERROR * whole.area, whole.volume, volume_change,
+                     tuple(float(c) for c in whole.centroid), divided=False)
 
 
 def _spanwise(shape: TopoDS_Shape) -> _Spanwise:
@@ -164,27 +250,29 @@ def _spanwise(shape: TopoDS_Shape) -> _Spanwise:
     same integration agrees with the closed forms to 1e-12 on those surfaces and with the
     analytic layer's Pappus volume of the bottle to 3e-10. The change from the knot-cut
     figures to the piece-wise ones is kept as an (over-)estimate of the remaining error.
+    Both divided shapes are checked against the undivided figures (:func:`_agrees`); when
+    either fails, the undivided figures are returned (``divided`` False, "gprop-whole").
     """
-    spans = _spans(shape)
+    with_volume = topo.count(shape, "solid") > 0
     try:
-        rough = _gprop(spans, volume=False)
-        if not rough.Mass() > 0:
-            raise KernelError("BRepGProp.SurfaceProperties", f"area {rough.Mass()} of a shape with faces")
-        pieces = _pieces(spans, rough.Mass() / AREA_PIECES)
-        fine = _gprop(pieces, volume=False)
-        volume = volume_change = None
-        centre = fine.CentreOfMass()
-        if topo.count(shape, "solid"):
-            fine_volume = _gprop(pieces, volume=True)
-            volume = fine_volume.Mass()
-            volume_change = abs(volume - _gprop(spans, volume=True).Mass())
-            centre = fine_volume.CentreOfMass()
+        whole = _figures(shape, with_volume)
+        if not whole.area > 0:
+            raise KernelError("BRepGProp.SurfaceProperties", f"area {whole.area} of a shape with faces")
+        size = topo.bbox_diagonal(shape, optimal=False)
+        spans = _spans(shape)
+        rough = _figures(spans, with_volume)
+        if not _agrees(rough, whole, size):
+            return _undivided(whole)
+        fine = _figures(_pieces(spans, rough.area / AREA_PIECES), with_volume)
     except KernelError:
         raise
     except Exception as exc:  # noqa: BLE001
         raise KernelError("BRepGProp properties", str(exc)) from None
-    return _Spanwise(fine.Mass(), abs(fine.Mass() - rough.Mass()), volume, volume_change,
-                     (centre.X(), centre.Y(), centre.Z()))
+    if not _agrees(fine, whole, size):
+        return _undivided(whole)
+    volume_change = None if fine.volume is None else abs(fine.volume - rough.volume)
+    return _Spanwise(fine.area, abs(fine.area - rough.area), fine.volume, volume_change,
+                     tuple(float(c) for c in fine.centroid))
 
 
 def _plain_area(face, eps: float) -> float:
@@ -213,7 +301,7 @@ def face_area(face: evaluate.FaceGeom) -> FaceArea:
     if integrals is not None:
         return FaceArea(integrals[0], "quadrature", plain, QUADRATURE_CONVERGED * integrals[0])
     pieces = _spanwise(face.face)
-    return FaceArea(pieces.area, "gprop-spans", plain, pieces.area_change)
+    return FaceArea(pieces.area, pieces.method, plain, pieces.area_change)
 
 
 def _face_geometries(shape, known) -> list:
@@ -283,7 +371,7 @@ def solid_volume(solid, known=(), reference: float | None = None) -> SolidVolume
 
 def _spanwise_volume(solid) -> SolidVolume:
     pieces = _spanwise(solid)
-    return SolidVolume(pieces.volume, "gprop-spans", pieces.volume_change)
+    return SolidVolume(pieces.volume, pieces.method, pieces.volume_change)
 
 
 def volume_gk(solid, eps: float = GK_EPS) -> float:
@@ -298,7 +386,8 @@ def props(shape: TopoDS_Shape) -> Props:
 
     The area is the sum of :func:`face_area` over the faces, the volume the sum of
     :func:`solid_volume` over the solids (checked against the piece-wise GProp volume), the
-    centroid the piece-wise GProp one (:func:`_spanwise`).
+    centroid the piece-wise GProp one (:func:`_spanwise`; GProp's undivided one, labelled
+    "gprop-whole", when the division fails its check).
     """
     shape = topo.to_topods(shape)
     with_pieces = _spanwise(shape)
@@ -308,11 +397,11 @@ def props(shape: TopoDS_Shape) -> Props:
     area_error = float(sum(a.error for a in areas))
     solids = topo.solids(shape)
     if not solids:
-        return Props(None, area, with_pieces.centroid, area_error)
+        return Props(None, area, with_pieces.centroid, area_error, centroid_method=with_pieces.method)
     reference = with_pieces.volume if len(solids) == 1 else None
     volumes = [solid_volume(solid, geometries, reference) for solid in solids]
     return Props(float(sum(v.volume for v in volumes)), area, with_pieces.centroid, area_error,
-                 float(sum(v.error for v in volumes)))
+                 float(sum(v.error for v in volumes)), with_pieces.method)
 
 
 def solid_props(shape: TopoDS_Shape, whole: Props | None = None) -> list[Props]:
