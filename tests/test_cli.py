@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from parasurf.app import cli, pipeline
+from parasurf.app import cli, parallel, pipeline
 from parasurf.app.report_json import PART_FIELDS
 from parasurf.check import CheckReport
 
@@ -50,6 +50,8 @@ def fake_kernel(monkeypatch):
     monkeypatch.setattr(pipeline, "_build", build)
     monkeypatch.setattr(pipeline, "_check", check)
     monkeypatch.setattr(pipeline, "_export", export)
+    # The stand-ins live in this process: keep the parts in it (--jobs 1), not in worker processes.
+    monkeypatch.setattr(parallel, "default_jobs", lambda: 1)
 
 
 def part_script(folder: Path, name="ball", opts=None, flag=None, file=None) -> Path:

@@ -4,6 +4,9 @@
     parasurf check PART.py [--json]
     parasurf gallery [-o out] [--examples DIR] [--json]
 
+each with ``--jobs N`` (worker processes, default one per core) or ``--scheduler ADDRESS`` (a Dask
+cluster).
+
 Exit status: 0 when every part passed or was flagged with its expected reason, 1 when a
 check failed, 2 for a usage or user error (bad option, missing file, a script that raises,
 an unwritable output folder), reported in one line without a traceback. ``--json``
@@ -74,6 +77,11 @@ def _parser() -> _Parser:
                         help="progress bar on stderr (default: only when stderr is a terminal)")
         sp.add_argument("--samples", type=_samples, default=None, metavar="N[xM]",
                         help="cap on the cross-check grid (the part's own grid where smaller)")
+        sp.add_argument("--jobs", type=_jobs, default=None, metavar="N",
+                        help="worker processes (default: one per core; 1 runs the parts in this process)")
+        sp.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run the parts on the Dask cluster of this scheduler (tcp://host:8786); "
+                             "needs parasurf[cluster]")
 
     b = sub.add_parser("build", help="build, check and export the parts of part scripts")
     b.add_argument("scripts", nargs="+", metavar="PART.py", help="part script(s)")
@@ -102,6 +110,16 @@ def _parser() -> _Parser:
 
     flat_parser(sub)   # parasurf flat: flat patterns of the developable parts (app/flat.py)
     return p
+
+
+def _jobs(text: str) -> int:
+    try:
+        jobs = int(text)
+    except ValueError:
+        jobs = 0
+    if jobs < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive number of worker processes, got {text!r}")
+    return jobs
 
 
 def _samples(text: str) -> tuple[int, int]:
@@ -165,6 +183,7 @@ def _summary_lines(report: dict) -> list[str]:
 
 def main(argv=None) -> int:
     """Run the command line; returns the exit status (the console script exits with it)."""
+    from . import parallel
     from .pipeline import run
 
     parser = _parser()
@@ -187,7 +206,8 @@ def main(argv=None) -> int:
                          formats=getattr(args, "formats", ()) if outdir is not None else (),
                          unit=getattr(args, "unit", "mm"), progress=args.progress,
                          pictures=getattr(args, "pictures", True), samples=args.samples,
-                         command=args.command)
+                         command=args.command, jobs=args.jobs or parallel.default_jobs(),
+                         scheduler=args.scheduler)
     except _UsageError as exc:
         print(str(exc), file=sys.stderr)
         return EXIT_USAGE

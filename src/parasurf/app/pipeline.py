@@ -31,7 +31,7 @@ from .record import BookRow, IndependentSummary, PartRecord, Status
 from .scripts import collect, load_parts, one_line
 
 __all__ = ["UserError", "FORMATS", "UNITS", "load_parts", "collect", "book_values", "process_part", "run",
-           "Progress", "PartRecord", "Status"]
+           "Progress", "PartRecord", "Status", "failed_record", "folder_error"]
 
 #: export formats ``process_part`` knows, in the order they are written
 FORMATS = ("step", "stl", "gltf")
@@ -538,6 +538,26 @@ class Progress:
             self.stream.flush()
 
 
+def folder_error(outdir, exc: OSError) -> UserError:
+    """The one-line error of an output folder that cannot be written (not a part's export failing)."""
+    return UserError(f"{outdir}: cannot write ({exc.strerror or exc}"
+                     f"{', ' + exc.filename if getattr(exc, 'filename', None) else ''})")
+
+
+def failed_record(part: Part, script, unit: str, reason: str, outdir=None) -> PartRecord:
+    """The record of a part that gave none (its worker died): failed with ``reason``.
+
+    As for any failed part, no file of its name is left in ``outdir``.
+    """
+    record = _start_record(part, script, unit)
+    record.problems.append(reason)
+    if outdir is not None:
+        for fmt in FORMATS:
+            with contextlib.suppress(FileNotFoundError):
+                (Path(outdir) / _file_name(part.name, fmt)).unlink()
+    return record
+
+
 def _process_all(pairs, outdir, bar: Progress, **options) -> list[PartRecord]:
     records = []
     try:
@@ -547,8 +567,7 @@ def _process_all(pairs, outdir, bar: Progress, **options) -> list[PartRecord]:
                 record = process_part(part, outdir, script=script, **options)
             except OSError as exc:
                 # Exports failing are the part's; this is the folder itself (pictures) failing.
-                raise UserError(f"{outdir}: cannot write ({exc.strerror or exc}"
-                                f"{', ' + exc.filename if getattr(exc, 'filename', None) else ''})") from None
+                raise folder_error(outdir, exc) from None
             records.append(record)
             bar.advance(part.name, record.status)
     finally:
@@ -556,8 +575,52 @@ def _process_all(pairs, outdir, bar: Progress, **options) -> list[PartRecord]:
     return records
 
 
+def _process_in_workers(pairs, outdir, bar: Progress, *, jobs: int, scheduler, **options) -> list[PartRecord]:
+    """:func:`_process_all` in ``jobs`` worker processes, or on the Dask cluster at ``scheduler``.
+
+    The records come back in the order of ``pairs`` (the report's, as in a serial run); the bar
+    advances as parts finish. A part whose worker died is failed with the reason.
+    """
+    from . import parallel
+
+    tasks = parallel.tasks_of(pairs)
+    records: list = [None] * len(tasks)
+    settings = parallel.Options(outdir=None if outdir is None else str(outdir.resolve()), **options)
+
+    def done(outcome) -> None:
+        script, part = pairs[outcome.index]
+        if outcome.folder_error is not None:
+            raise UserError(outcome.folder_error)
+        record = outcome.record
+        if record is None:
+            record = failed_record(part, script, options["unit"], outcome.crashed, outdir)
+        records[outcome.index] = record
+        bar.advance(part.name, record.status)
+
+    def started(task) -> None:
+        bar.begin(task.name)
+
+    try:
+        if scheduler is not None:
+            from . import dask_runner
+
+            dask_runner.run_on_cluster(tasks, settings, scheduler, done, on_start=started)
+        else:
+            parallel.run_in_processes(tasks, settings, jobs, done, on_start=started)
+    finally:
+        bar.close()
+    return records
+
+
+def _jobs(jobs) -> int:
+    if isinstance(jobs, bool) or not isinstance(jobs, int | np.integer) or jobs < 1:
+        raise ValueError(f"jobs: expected a positive number of worker processes, got {jobs!r}")
+    return int(jobs)
+
+
 def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progress=None,
-        pictures: bool = True, samples=None, stream=None, command: str = "build") -> dict:
+        pictures: bool = True, samples=None, stream=None, command: str = "build", jobs: int = 1,
+        scheduler: str | None = None) -> dict:
     """Process the parts of many part scripts and write the report.
 
     Parameters
@@ -573,6 +636,12 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
         Draw the progress bar on ``stream`` (default stderr); by default only when it is a TTY.
     command : str
         Recorded in the report (``build``, ``check``, ``gallery``).
+    jobs : int
+        Worker processes (:mod:`parasurf.app.parallel`); 1 (or a single part) processes the parts in
+        this process. The report is the same either way, parts in the same order.
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``tcp://host:8786``): the parts are processed on
+        its workers instead (:mod:`parasurf.app.dask_runner`), ``jobs`` is then not used.
 
     Returns
     -------
@@ -589,6 +658,7 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
 
     formats = _formats(formats)
     _unit(unit)
+    jobs = _jobs(jobs)
     if not paths:
         raise UserError("no part scripts given")
     pairs = collect(paths)
@@ -596,8 +666,12 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     if outdir is not None:
         _prepare_outdir(outdir)
     started = time.time()
-    records = _process_all(pairs, outdir, Progress(len(pairs), stream=stream, enabled=progress),
-                           formats=formats, unit=unit, pictures=pictures, samples=samples)
+    bar = Progress(len(pairs), stream=stream, enabled=progress)
+    options = {"formats": formats, "unit": unit, "pictures": pictures, "samples": samples}
+    if scheduler is None and min(jobs, len(pairs)) == 1:
+        records = _process_all(pairs, outdir, bar, **options)
+    else:
+        records = _process_in_workers(pairs, outdir, bar, jobs=jobs, scheduler=scheduler, **options)
     report = report_json.build_report([r.to_dict() for r in records], outdir=outdir, started=started,
                                       command=command, scripts=[str(p) for p in paths], formats=formats, unit=unit)
     if outdir is not None:

@@ -21,6 +21,7 @@ import sys
 import threading
 import time
 import traceback
+from collections.abc import Iterator
 from pathlib import Path
 
 from ..errors import UserError
@@ -108,7 +109,9 @@ def _listed(namespace: dict, script: Path) -> tuple[object, str]:
     if not callable(namespace.get("parts")):
         raise UserError(f"{script}: defines neither a PARTS list nor a parts() function")
     try:
-        return namespace["parts"](), "parts()"
+        found = namespace["parts"]()
+        # A family may yield its variants: list them here, where what the generator raises is the script's.
+        return (list(found) if isinstance(found, Iterator) else found), "parts()"
     except KeyboardInterrupt:  # and Terminated (SIGTERM), one of them
         raise
     except SystemExit as exc:
