@@ -387,12 +387,31 @@ def test_non_finite_text_is_never_renamed(tmp_path, cube, monkeypatch):
 
 
 def test_missing_folder_and_folder_that_is_a_file(tmp_path, cube):
-    with pytest.raises(FileNotFoundError):
-        export.export_step(cube, tmp_path / "nowhere" / "c.stp")
+    # issue 8: a missing folder whose parent exists is made; deeper, or a file in the way, is a
+    # ValueError naming the path (never an OSError naming the hidden temporary file)
+    with pytest.raises(ValueError, match=r"nowhere.*is missing, and so is its parent"):
+        export.export_step(cube, tmp_path / "nowhere" / "deeper" / "c.stp")
     (tmp_path / "plain").write_text("x")
-    with pytest.raises(NotADirectoryError):
-        export.export_stl(cube, tmp_path / "plain" / "c.stl")
+    for call in (export.export_step, export.export_stl, export.export_gltf):
+        with pytest.raises(ValueError, match=r"'.*plain' of .* is a file, not a folder"):
+            call(cube, tmp_path / "plain" / "c.glb")
     assert files(tmp_path) == ["plain"]
+
+
+@pytest.mark.parametrize("write", ["step", "stl", "gltf"])
+def test_a_missing_folder_is_made_when_its_parent_exists(tmp_path, cube, monkeypatch, write):
+    # the README's snippet, ps.export_step([("cone", shape)], "out/cone.step", unit="mm"), in a fresh folder
+    monkeypatch.chdir(tmp_path)
+    name = {"step": "out/c.step", "stl": "out/c.stl", "gltf": "out/c.glb"}[write]
+    report = getattr(parasurf, f"export_{write}")([("c", cube)], name)
+    assert (tmp_path / name).is_file() and files(tmp_path / "out") == [name[4:]]
+    assert Path(report.path).resolve() == (tmp_path / name).resolve()
+
+
+def test_a_refused_item_leaves_no_new_folder(tmp_path):
+    with pytest.raises(ValueError, match="null shape"):
+        export.export_step(TopoDS_Shape(), tmp_path / "out" / "c.step")
+    assert not (tmp_path / "out").exists()
 
 
 def test_unwritable_folder_simulated(tmp_path, cube, monkeypatch):

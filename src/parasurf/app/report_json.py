@@ -14,6 +14,7 @@ import platform
 from pathlib import Path
 
 from ..io import atomic
+from ..io.folder import ensure_folder
 from .record import PART_FIELDS, Status
 
 __all__ = ["SCHEMA_VERSION", "PART_FIELDS", "STATUS_ORDER", "build_report", "to_json", "write_json", "write_text"]
@@ -130,7 +131,11 @@ def build_report(records, *, outdir=None, started: float | None = None, command:
 
 
 def write_text(path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path``, whole or not at all."""
+    """Write ``text`` (UTF-8) to ``path``, whole or not at all.
+
+    The folder is created when missing and its parent exists; otherwise ``ValueError`` naming the path.
+    """
+    ensure_folder(path)
     atomic.write_bytes(Path(path), text.encode("utf-8"))
 
 

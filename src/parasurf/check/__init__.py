@@ -3,10 +3,10 @@
 ``cross_check(surface, shape)`` samples the analytic surface on a staggered grid (:mod:`.sample`),
 takes its bounds from :class:`~parasurf.tolerances.Tolerances` (:mod:`.bounds`) and measures
 against the B-rep: the distance from every sample to the nearest face, at foot points the kernel
-evaluated (:mod:`.project`); normal angle and curvature error there (:mod:`.normals`); the area
-of the faces that carry the surface and the volume of the solids, by the one accurate integrator
-:mod:`parasurf.kernel.props` (:mod:`.measures`); validity, with the Boolean self-interference
-check in a child process under a time limit (:mod:`.validity`). ``passed`` needs a valid B-rep
+evaluated (:mod:`.project`); normal angle and curvature error there (:mod:`.normals`); validity,
+with the Boolean self-interference check in a child process under a time limit (:mod:`.validity`);
+area and volume by the one accurate integrator :mod:`parasurf.kernel.props` against the solid's
+formulas or the surface's (:mod:`.reference`, :mod:`.measures`). ``passed`` needs a valid B-rep
 and every bound met, each failure a line in ``reasons`` (:mod:`.verdict`).
 
 Each stage is a function over the dataclasses the one before returned; :func:`cross_check` only
@@ -27,13 +27,14 @@ from . import measures, project
 from .bounds import Bounds, bounds
 from .normals import NormalComparison, compare
 from .project import MAX_FALLBACK, OCP_SUBSAMPLE, Feet
+from .reference import Made, Reference, reference
 from .report import CheckReport, json_safe
 from .sample import Samples, sample, sample_params, samples_arg
 from .subject import subject
 from .validity import SELF_INTERSECTION_TIMEOUT, Validity, validity
 from .verdict import Verdict, check_notes, verdict
 
-__all__ = ["CheckReport", "cross_check", "independent_distances", "OCP_SUBSAMPLE", "MAX_FALLBACK",
+__all__ = ["CheckReport", "Made", "cross_check", "independent_distances", "OCP_SUBSAMPLE", "MAX_FALLBACK",
            "SELF_INTERSECTION_TIMEOUT"]
 
 # Kept importable under their former private names (tests and benchmarks/bench_check.py use them).
@@ -66,6 +67,19 @@ class _Stopwatch:
         return {**self.seconds, "total": time.perf_counter() - self.start}
 
 
+def _made(shape, solid, thickness, side) -> Made | None:
+    """What the B-rep was made as; None when a shape is given and the caller says nothing of it."""
+    if shape is not None and solid is None and thickness is None:
+        return None
+    if not (solid is None or solid is True or solid is False or (isinstance(solid, str) and solid == "auto")):
+        raise ValueError(f"solid: expected None, 'auto', True or False, got {solid!r}")
+    if thickness is not None:
+        thickness = _validate.scalar("thickness", thickness)
+    if not isinstance(side, str):
+        raise ValueError(f"side: expected 'outside', 'inside' or 'both', got {side!r}")
+    return Made("auto" if solid is None else solid, thickness, side)
+
+
 def _arguments(surface, samples, tolerance, timeout, tolerances) -> tuple[tuple[int, int], float | None, float]:
     """The validated (grid, tolerance, timeout); ValueError naming the argument otherwise."""
     if not isinstance(surface, Surface):
@@ -79,16 +93,18 @@ def _arguments(surface, samples, tolerance, timeout, tolerances) -> tuple[tuple[
     return grid, tolerance, timeout
 
 
-def _report(samples: Samples, limits: Bounds, feet: Feet, normals: NormalComparison, areas: measures.Areas,
-            volumes: measures.Volumes, valid: Validity, outcome: Verdict, kind: str, notes: list,
-            timings: dict) -> CheckReport:
+def _report(samples: Samples, limits: Bounds, feet: Feet, normals: NormalComparison, ref: Reference,
+            areas: measures.Areas, volumes: measures.Volumes, valid: Validity, outcome: Verdict, kind: str,
+            notes: list, timings: dict) -> CheckReport:
     """The :class:`CheckReport` of the stages' results."""
     d = feet.distance
-    counts = {"faces": len(feet.faces), "carrying_faces": len(areas.carrying), "degenerate": normals.degenerate,
-              "creases": normals.creases, "edge_switched": normals.edge_switched, "fallback": feet.fallback,
-              "upper_bound": feet.upper_bound, "ocp_subsample": feet.subsample, "ocp_closer": feet.closer}
-    how = {"area_method": areas.methods, "area_brep_gprop": areas.gprop, "volume_method": volumes.methods,
-           "volume_brep_gprop": volumes.gprop}
+    counts = {"faces": len(feet.faces), "carrying_faces": len(areas.carrying), "measured_faces": len(areas.measured),
+              "degenerate": normals.degenerate, "creases": normals.creases, "edge_switched": normals.edge_switched,
+              "fallback": feet.fallback, "upper_bound": feet.upper_bound, "ocp_subsample": feet.subsample,
+              "ocp_closer": feet.closer}
+    how = {"scope": ref.scope.value, "analytic_method": ref.method, "analytic_error": ref.error,
+           "analytic_parts": [list(p) for p in ref.parts], "area_method": areas.methods,
+           "area_brep_gprop": areas.gprop, "volume_method": volumes.methods, "volume_brep_gprop": volumes.gprop}
     return CheckReport(
         samples=samples.shape, n_points=d.size, size=samples.size, tolerance=float(limits.distance),
         exact=limits.exact, max_distance=float(np.max(d)), rms_distance=float(np.sqrt(np.mean(d ** 2))),
@@ -101,7 +117,8 @@ def _report(samples: Samples, limits: Bounds, feet: Feet, normals: NormalCompari
         us=samples.us, vs=samples.vs, distances=d.reshape(samples.shape).copy())
 
 
-def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, *,
+def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, *, solid=None,
+                thickness: float | None = None, side: str = "outside",
                 self_intersection_timeout: float = SELF_INTERSECTION_TIMEOUT,
                 tolerances: Tolerances = DEFAULT_TOLERANCES) -> CheckReport:
     """Cross-check ``surface`` against its B-rep (see the package docstring for every criterion).
@@ -118,6 +135,17 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
         Grid over the analytic domain, boundaries included; n_u * n_v points.
     tolerance : float, optional
         Absolute distance bound; replaces the default and marks the check as approximated.
+    solid : {None, "auto", True, False}
+        How the B-rep was made (as ``brep.build(solid=...)``, ``Part.solid``). Said (or
+        ``thickness`` given, or ``shape`` None and so built here with these arguments): a B-rep
+        with solids is held to the solid's formulas (:func:`parasurf.analytic.solids.solid_measures`:
+        capped, swept or thickened), all its faces and solids measured; one without to the
+        surface's area over all its faces. None with a shape given: the surface's area against
+        the faces that carry it (a shape may hold faces that are not the surface's).
+    thickness : float, optional
+        The thickness the B-rep was made with (``brep.build(thickness=...)``).
+    side : {"outside", "inside", "both"}
+        Which side of the normal the thickness is on.
     self_intersection_timeout : float
         Seconds allowed for the Boolean self-interference check.
     tolerances : Tolerances
@@ -136,7 +164,8 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     """
     clock = _Stopwatch()
     grid, tolerance, timeout = _arguments(surface, samples, tolerance, self_intersection_timeout, tolerances)
-    target = subject(surface, shape)
+    made = _made(shape, solid, thickness, side)
+    target = subject(surface, shape, made)
     with clock("analytic"):
         analytic = sample(surface, grid, tolerances)
     limits = bounds(tolerances, analytic.size, target.exact, target.recorded_tolerance, tolerance)
@@ -149,14 +178,15 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
         project.measure_failing(feet, analytic, target.shape, limits.distance, tolerances)
         project.subsample(feet, analytic, tolerances)
         normals = compare(analytic, feet, limits)
-    with clock("measures"):
-        areas = measures.areas(surface, analytic, feet)
     with clock("validity"):
         valid = validity(target.shape, timeout, target.self_intersecting)
-        volumes = measures.volumes(surface, valid, feet)
-    outcome = verdict(surface, analytic, feet, limits, normals, areas, volumes, valid)
-    return _report(analytic, limits, feet, normals, areas, volumes, valid, outcome, target.kind,
-                   target.notes + check_notes(feet), clock.done())
+    with clock("measures"):
+        ref = reference(surface, made, bool(valid.solids))
+        areas = measures.areas(ref, analytic, feet)
+        volumes = measures.volumes(ref, valid, feet)
+    outcome = verdict(surface, analytic, feet, limits, normals, areas, volumes, valid, ref)
+    return _report(analytic, limits, feet, normals, ref, areas, volumes, valid, outcome, target.kind,
+                   target.notes + ref.notes + check_notes(feet), clock.done())
 
 
 def independent_distances(surface: Surface, shape, grid=(16, 16)):

@@ -1,12 +1,12 @@
-"""Area and volume of the analytic surface against the B-rep's.
+"""Area and volume of the analytic reference against the B-rep's.
 
-The analytic area (:func:`parasurf.analytic.measure.area`) is compared with the area of the
-B-rep faces that *carry* the surface: the faces nearest to at least one interior sample (not on
-the boundary of the parameter domain). Cap faces a solid adds to an open surface carry no
-interior sample, so like is compared with like. The B-rep figures come from the one accurate
-integrator, :mod:`parasurf.kernel.props` (GProp's plain figures, good only to 1e-8 .. 1e-5 on
-B-spline revolutions and NURBS faces, are reported beside them). Volumes exist for closed
-analytic surfaces only (:func:`parasurf.analytic.measure.is_closed`).
+The reference (:mod:`.reference`) says which faces are compared: all the faces and solids
+against the solid's formulas or the surface made as a sheet, or, for a bare shape, the faces
+that *carry* the surface: the faces nearest to at least one interior sample (not on the
+boundary of the parameter domain), so that cap faces a solid adds to an open surface are left
+out. The B-rep figures come from the one accurate integrator, :mod:`parasurf.kernel.props`
+(GProp's plain figures, good only to 1e-8 .. 1e-5 on B-spline revolutions and NURBS faces, are
+reported beside them).
 """
 from __future__ import annotations
 
@@ -14,10 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analytic import measure
-from ..analytic.base import Surface
 from ..kernel import props
 from .project import Feet
+from .reference import Reference, Scope
 from .sample import Samples
 from .validity import Validity
 
@@ -26,7 +25,7 @@ __all__ = ["Areas", "Volumes", "areas", "volumes", "relative_error"]
 
 @dataclass(frozen=True)
 class Areas:
-    """The analytic area beside the area of the carrying B-rep faces.
+    """The analytic area beside the area of the B-rep faces compared with it.
 
     Attributes
     ----------
@@ -34,7 +33,9 @@ class Areas:
     error : float or None
         |brep - analytic| / analytic; None when the analytic area is not positive.
     carrying : list of int
-        The faces that carry the surface.
+        The faces that carry the surface (nearest to an interior sample).
+    measured : list of int
+        The faces whose area ``brep`` is: all of them, or the carrying ones (``Reference.scope``).
     methods : list of str
         How their areas were obtained (:class:`parasurf.kernel.props.FaceArea`).
     gprop : float
@@ -47,6 +48,7 @@ class Areas:
     carrying: list = field(default_factory=list)
     methods: list = field(default_factory=list)
     gprop: float = 0.0
+    measured: list = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -78,23 +80,24 @@ def carrying_faces(samples: Samples, feet: Feet) -> list[int]:
     return carrying or sorted(int(k) for k in np.unique(feet.face[found]))
 
 
-def areas(surface: Surface, samples: Samples, feet: Feet) -> Areas:
-    """The analytic area against the carrying faces' (:func:`parasurf.kernel.props.face_area`)."""
-    analytic = measure.area(surface)
+def areas(reference: Reference, samples: Samples, feet: Feet) -> Areas:
+    """The reference area against the faces it covers (:func:`parasurf.kernel.props.face_area`)."""
     carrying = carrying_faces(samples, feet)
+    measured = carrying if reference.scope is Scope.CARRYING else list(range(len(feet.faces)))
     brep = gprop = 0.0
     methods = set()
-    for k in carrying:
+    for k in measured:
         face = props.face_area(feet.faces[k])
         brep += face.area
         gprop += face.gprop
         methods.add(face.method)
-    return Areas(analytic, brep, relative_error(brep, analytic), carrying, sorted(methods), gprop)
+    return Areas(reference.area, brep, relative_error(brep, reference.area), carrying, sorted(methods), gprop,
+                 measured)
 
 
-def volumes(surface: Surface, validity: Validity, feet: Feet) -> Volumes:
-    """The analytic volume against the solids' (:func:`parasurf.kernel.props.solid_volume`)."""
-    analytic = measure.volume(surface)
+def volumes(reference: Reference, validity: Validity, feet: Feet) -> Volumes:
+    """The reference volume against the solids' (:func:`parasurf.kernel.props.solid_volume`)."""
+    analytic = reference.volume
     if not validity.solids:
         return Volumes(analytic, None, None)
     brep = 0.0

@@ -7,7 +7,7 @@ from typing import Any, Callable
 from ..brep.build import BrepBuild, build
 from ..kernel import topo
 
-__all__ = ["Subject", "subject"]
+__all__ = ["Subject", "subject", "build_options"]
 
 
 @dataclass(frozen=True)
@@ -40,8 +40,23 @@ class Subject:
     self_intersecting: bool = False
 
 
-def subject(surface, shape) -> Subject:
-    """The :class:`Subject` of ``shape`` (a BrepBuild, a build123d or OCP shape; built when None).
+def build_options(made) -> dict:
+    """``brep.build``'s keyword arguments for what was ``made`` (:class:`~parasurf.check.reference.Made`).
+
+    ``side`` is passed only when it is not the default, so a ``build`` that has no ``side`` yet
+    still takes the rest.
+    """
+    options = {"solid": made.solid}
+    if made.thickness is not None:
+        options["thickness"] = made.thickness
+    if made.side != "outside":
+        options["side"] = made.side
+    return options
+
+
+def subject(surface, shape, made=None) -> Subject:
+    """The :class:`Subject` of ``shape`` (a BrepBuild, a build123d or OCP shape; built when None,
+    as ``made`` says: :class:`~parasurf.check.reference.Made`, default the plain build).
 
     Raises
     ------
@@ -49,7 +64,7 @@ def subject(surface, shape) -> Subject:
         ``shape`` is none of these (the message names ``shape`` and the type given).
     """
     if shape is None:
-        shape = build(surface)
+        shape = build(surface) if made is None else build(surface, **build_options(made))
     if isinstance(shape, BrepBuild):
         return Subject(topo.to_topods(shape.shape), bool(shape.exact),
                        float(shape.tolerance) if shape.tolerance else None,

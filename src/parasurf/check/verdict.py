@@ -14,6 +14,7 @@ from .bounds import Bounds
 from .measures import Areas, Volumes
 from .normals import NormalComparison
 from .project import MAX_FALLBACK, Feet
+from .reference import Reference, Scope
 from .sample import Samples
 from .validity import Validity
 
@@ -38,14 +39,23 @@ def _distance_reason(surface: Surface, samples: Samples, distances: np.ndarray, 
             f"{samples.size:.6g}; worst at {names[0]}={samples.us[i]:.6g}, {names[1]}={samples.vs[j]:.6g})")
 
 
-def _measure_reasons(areas: Areas, volumes: Volumes, bounds: Bounds) -> list[str]:
+def _faces(areas: Areas, reference: Reference) -> str:
+    if reference.scope is Scope.CARRYING:
+        return f"faces {areas.carrying}"
+    return f"all {len(areas.measured)} faces"
+
+
+def _measure_reasons(areas: Areas, volumes: Volumes, bounds: Bounds, reference: Reference) -> list[str]:
+    """Area and volume against their bounds, widened by the reference's own estimated error."""
     out = []
-    if areas.error is not None and not areas.error <= bounds.area_rel:
-        out.append(f"area: analytic {areas.analytic:.12g}, B-rep {areas.brep:.12g} (faces {areas.carrying}): "
-                   f"relative error {areas.error:.3g} exceeds {bounds.area_rel:.3g}")
-    if volumes.error is not None and not volumes.error <= bounds.volume_rel:
-        out.append(f"volume: analytic {volumes.analytic:.12g}, B-rep {volumes.brep:.12g}: "
-                   f"relative error {volumes.error:.3g} exceeds {bounds.volume_rel:.3g}")
+    what = "the solid's formulas" if reference.scope is Scope.SOLID else "analytic"
+    area_bound, volume_bound = bounds.area_rel + reference.error, bounds.volume_rel + reference.error
+    if areas.error is not None and not areas.error <= area_bound:
+        out.append(f"area: {what} {areas.analytic:.12g}, B-rep {areas.brep:.12g} ({_faces(areas, reference)}): "
+                   f"relative error {areas.error:.3g} exceeds {area_bound:.3g}")
+    if volumes.error is not None and not volumes.error <= volume_bound:
+        out.append(f"volume: {what} {volumes.analytic:.12g}, B-rep {volumes.brep:.12g}: "
+                   f"relative error {volumes.error:.3g} exceeds {volume_bound:.3g}")
     return out
 
 
@@ -59,12 +69,12 @@ def _normal_reasons(normals: NormalComparison, bounds: Bounds) -> list[str]:
 
 
 def verdict(surface: Surface, samples: Samples, feet: Feet, bounds: Bounds, normals: NormalComparison,
-            areas: Areas, volumes: Volumes, validity: Validity) -> Verdict:
+            areas: Areas, volumes: Volumes, validity: Validity, reference: Reference) -> Verdict:
     """Every criterion against its bound."""
     reasons = list(validity.reasons)
     distance = _distance_reason(surface, samples, feet.distance, bounds.distance)
     reasons += [distance] if distance is not None else []
-    reasons += _measure_reasons(areas, volumes, bounds) + _normal_reasons(normals, bounds)
+    reasons += _measure_reasons(areas, volumes, bounds, reference) + _normal_reasons(normals, bounds)
     return Verdict(bool(validity.valid and not reasons), reasons)
 
 

@@ -42,6 +42,7 @@ from __future__ import annotations
 from . import items as item_checks
 from . import mesh, step
 from .atomic import UMASK as _UMASK  # noqa: F401  # the umask the finished files follow (tests)
+from .folder import ensure_folder
 from .items import DEFAULT_COLOR, ZERO_VOLUME  # noqa: F401
 from .mesh import MeshReport, read_glb, read_stl_binary  # noqa: F401
 from .step import (  # noqa: F401
@@ -49,6 +50,8 @@ from .step import (  # noqa: F401
     EXACT_CONVERSION,
     SCHEMAS,
     UNITS,
+    Expected,
+    FormulaCheck,
     Reimport,
     SolidProps,
     StepItem,
@@ -56,12 +59,12 @@ from .step import (  # noqa: F401
 )
 
 __all__ = ["export_step", "export_stl", "export_gltf", "StepReport", "StepItem", "SolidProps",
-           "Reimport", "MeshReport", "UNITS", "SCHEMAS", "DEFAULT_COLOR"]
+           "Reimport", "Expected", "FormulaCheck", "MeshReport", "UNITS", "SCHEMAS", "DEFAULT_COLOR"]
 
 
 def export_step(items, path, unit: str = "mm", schema: str = "AP214", *, names=None, colors=None,
                 verify: bool = True, tolerance: float = 1e-6, split_closed: bool = True,
-                pcurves: bool | None = None) -> StepReport:
+                pcurves: bool | None = None, expected=None) -> StepReport:
     """Write shapes to a STEP file for CAM, atomically, and check the file by re-reading it.
 
     Each item becomes one STEP product with its name, its colour, and geometric
@@ -78,7 +81,8 @@ def export_step(items, path, unit: str = "mm", schema: str = "AP214", *, names=N
         face; coordinates are millimetres. Default name: the build123d ``label``, else
         ``"item<k>"``; default colour :data:`DEFAULT_COLOR`.
     path : str or os.PathLike
-        Target file; its folder must exist and be writable.
+        Target file. Its folder is created when missing and its parent exists (else
+        ``ValueError`` naming the path); it must be writable.
     unit : {"mm", "inch", "m"}
         The file's length unit; the geometry is scaled into it.
     schema : {"AP214", "AP242"}
@@ -104,6 +108,12 @@ def export_step(items, path, unit: str = "mm", schema: str = "AP214", *, names=N
         shape: with pcurves, the split sphere of ``parasurf.brep`` (a left-handed spherical
         surface on a reversed face) comes back with twice its volume; without them, the
         brep paraboloid of Eq. 6-5 comes back with its centroid 1.7 % off.
+    expected : sequence of Expected or None, optional
+        One entry per item: the volume and area the item's formulas give
+        (``parasurf.analytic.solids.solid_measures``) and their relative tolerance. The file's
+        figures must then also agree with them (to that tolerance plus ``tolerance``); the report's
+        ``StepItem.formula`` records file and in-memory shape against them. The one integrator
+        (:mod:`parasurf.kernel.props`) measures file and shape alike.
 
     A surface of revolution of an ellipse, parabola or hyperbola is written as its exact
     rational B-spline form (``parasurf.kernel.prepare.exact_nurbs_conics``: distance to the original surface
@@ -132,11 +142,12 @@ def export_step(items, path, unit: str = "mm", schema: str = "AP214", *, names=N
         The folder cannot be written (nothing is left behind).
     """
     options = step.StepOptions.of(unit, schema, verify=verify, tolerance=tolerance, split_closed=split_closed,
-                                  pcurves=pcurves)
+                                  pcurves=pcurves, expected=expected)
     target = item_checks.target(path)
-    checked = [item_checks.checked(f"items[{i}]", entry)
-               for i, entry in enumerate(item_checks.normalise(items, names, colors))]
-    return step.write(checked, target, options)
+    entries = item_checks.normalise(items, names, colors)
+    options.expected_for(len(entries))
+    checked = [item_checks.checked(f"items[{i}]", entry) for i, entry in enumerate(entries)]
+    return step.write(checked, target, options)   # creates the folder once the items are accepted
 
 
 def export_stl(shape, path, tolerance: float | None = None, angular_tolerance: float = 0.2) -> MeshReport:
@@ -149,7 +160,7 @@ def export_stl(shape, path, tolerance: float | None = None, angular_tolerance: f
         shell or face, mm), or a list of entries as for :func:`export_step` (all go into
         the one mesh; STL holds no names or colours). Nothing is modified: copies are meshed.
     path : str or os.PathLike
-        Target file.
+        Target file; its folder is created when missing and its parent exists.
     tolerance : float, optional
         Linear deflection in mm (largest chord distance); default 1e-3 times the
         largest item's bounding-box diagonal.
@@ -170,7 +181,9 @@ def export_stl(shape, path, tolerance: float | None = None, angular_tolerance: f
     """
     target = item_checks.target(path)
     where = "shape" if item_checks.is_shape(shape) else "shape[{}]"
-    checked = [item_checks.checked(where.format(i), entry) for i, entry in enumerate(item_checks.normalise(shape))]
+    entries = item_checks.normalise(shape)
+    checked = [item_checks.checked(where.format(i), entry) for i, entry in enumerate(entries)]
+    ensure_folder(target)   # after the items' checks: a refused item leaves no new folder behind
     lin, ang = mesh.deflections(tolerance, angular_tolerance, max(it.size for it in checked))
     return mesh.write_stl(checked, target, lin, ang)
 
@@ -188,7 +201,7 @@ def export_gltf(shape_or_items, path, tolerance: float | None = None, angular_to
         As ``items`` of :func:`export_step`.
     path : str or os.PathLike
         Target file; binary glTF only (a ``.gltf`` path, which would need a separate
-        ``.bin``, is refused).
+        ``.bin``, is refused). Its folder is created when missing and its parent exists.
     tolerance : float, optional
         Linear deflection in mm; default 1e-3 times the largest item's bounding-box diagonal.
     angular_tolerance : float
@@ -204,7 +217,8 @@ def export_gltf(shape_or_items, path, tolerance: float | None = None, angular_to
     target = item_checks.target(path)
     if target.suffix.lower() == ".gltf":
         raise ValueError(f"path: expected a binary glTF (.glb) path, got {str(target)!r}")
-    checked = [item_checks.checked(f"items[{i}]", entry)
-               for i, entry in enumerate(item_checks.normalise(shape_or_items, names, colors))]
+    entries = item_checks.normalise(shape_or_items, names, colors)
+    checked = [item_checks.checked(f"items[{i}]", entry) for i, entry in enumerate(entries)]
+    ensure_folder(target)
     lin, ang = mesh.deflections(tolerance, angular_tolerance, max(it.size for it in checked))
     return mesh.write_gltf(checked, target, lin, ang)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -30,9 +30,11 @@ from ..kernel.props import AREA_PIECES, PROPS_EPS, Props, _pieces, _spans, props
 from ..kernel.topo import bbox, compound, count  # noqa: F401  # moved to kernel/topo.py
 # isort: on
 from . import atomic
+from .folder import ensure_folder
 from .items import Item
 
-__all__ = ["UNITS", "SCHEMAS", "COLOR_TOLERANCE", "EXACT_CONVERSION", "SolidProps", "Reimport", "StepItem",
+__all__ = ["UNITS", "SCHEMAS", "COLOR_TOLERANCE", "EXACT_CONVERSION", "SolidProps", "Reimport", "Expected",
+           "FormulaCheck", "StepItem",
            "StepReport", "StepOptions", "Writing", "scan_non_finite", "converted", "writings", "render",
            "verified", "write"]
 
@@ -104,12 +106,66 @@ class Reimport:
 
 
 @dataclass(frozen=True)
+class Expected:
+    """An item's volume and area from its formulas (never from a B-rep), and how closely the file must agree.
+
+    Attributes
+    ----------
+    volume, area : float or None
+        The formulas' figures (``parasurf.analytic.solids.solid_measures``); None where there is none.
+    tolerance : float
+        Relative: the file's figures may differ from these by this much plus the re-import tolerance
+        (the cross-check's bound for the part, widened by the formulas' own error estimate).
+    source : str
+        Where the figures come from, for messages ("formula (pappus)", ...).
+    """
+
+    volume: float | None
+    area: float | None
+    tolerance: float
+    source: str = "formula"
+
+    @classmethod
+    def of(cls, where: str, value) -> Expected | None:
+        """``value`` validated (None stays None); ValueError naming ``where``."""
+        if value is None:
+            return None
+        if not isinstance(value, Expected):
+            raise ValueError(f"{where}: expected a parasurf.io.step.Expected or None, got {validate._describe(value)}")
+        for name in ("volume", "area"):
+            figure = getattr(value, name)
+            if figure is not None:
+                validate.scalar(f"{where}.{name}", figure, positive=True)
+        validate.scalar(f"{where}.tolerance", value.tolerance, positive=True)
+        return value
+
+
+@dataclass(frozen=True)
+class FormulaCheck:
+    """The file and the in-memory shape against the formulas (relative differences; None without a figure).
+
+    ``file_volume``, ``file_area``: |file - formula| / formula; ``memory_volume``, ``memory_area``:
+    |in-memory - formula| / formula (reported, not held to: the cross-check holds the in-memory shape).
+    """
+
+    source: str
+    tolerance: float
+    volume: float | None
+    area: float | None
+    file_volume: float | None
+    file_area: float | None
+    memory_volume: float | None
+    memory_area: float | None
+
+
+@dataclass(frozen=True)
 class StepItem:
     """One product of a STEP file as written, in millimetres.
 
     ``volume`` is None for an item without solids (a face or shell); ``centroid`` is then
     the area centroid. ``solids`` lists each solid's properties in file order. ``n_faces``
-    counts the faces as written (after ``split_closed``).
+    counts the faces as written (after ``split_closed``). ``formula`` compares the file and the
+    shape with the item's :class:`Expected` figures, when it has them and the file was verified.
     """
 
     name: str
@@ -121,6 +177,7 @@ class StepItem:
     centroid: tuple[float, float, float]
     solids: tuple[SolidProps, ...]
     reimport: Reimport | None
+    formula: FormulaCheck | None = None
 
 
 @dataclass(frozen=True)
@@ -182,10 +239,12 @@ class StepOptions:
     tolerance: float
     split_closed: bool
     pcurves: bool | None
+    expected: tuple = ()
 
     @classmethod
-    def of(cls, unit, schema, *, verify, tolerance, split_closed, pcurves) -> StepOptions:
-        """Validate the arguments (ValueError naming the parameter)."""
+    def of(cls, unit, schema, *, verify, tolerance, split_closed, pcurves, expected=None) -> StepOptions:
+        """Validate the arguments (ValueError naming the parameter); ``expected`` is checked against the
+        number of items by :meth:`expected_for`."""
         if unit not in UNITS:
             raise ValueError(f"unit: expected one of {sorted(UNITS)}, got {validate._describe(unit)}")
         if schema not in SCHEMAS:
@@ -195,7 +254,19 @@ class StepOptions:
             if not isinstance(value, bool):
                 raise ValueError(f"{flag}: expected True or False, got {validate._describe(value)}")
         tol = validate.scalar("tolerance", tolerance, positive=True)
-        return cls(unit, schema, verify, tol, split_closed, pcurves)
+        if expected is not None and (isinstance(expected, str | Expected) or not hasattr(expected, "__len__")):
+            raise ValueError(f"expected: expected a sequence with one Expected (or None) per item, "
+                             f"got {validate._describe(expected)}")
+        figures = () if expected is None else tuple(Expected.of(f"expected[{i}]", e) for i, e in enumerate(expected))
+        return cls(unit, schema, verify, tol, split_closed, pcurves, figures)
+
+    def expected_for(self, n_items: int) -> tuple:
+        """One :class:`Expected` or None per item; ValueError when ``expected`` has another length."""
+        if not self.expected:
+            return (None,) * n_items
+        if len(self.expected) != n_items:
+            raise ValueError(f"expected: expected {n_items} entries (one per item), got {len(self.expected)}")
+        return self.expected
 
 
 @dataclass(frozen=True)
@@ -212,10 +283,12 @@ class Writing:
 
 @dataclass(frozen=True)
 class Verified:
-    """What the re-read file showed: one comparison per item (None unverified), property count."""
+    """What the re-read file showed: one comparison per item (None unverified), property count, and
+    per item the comparison with its formulas (None without)."""
 
     reimports: list
     validation_properties: int
+    formulas: list = field(default_factory=list)
 
 
 # --------------------------------------------------------------------------- stages
@@ -297,7 +370,50 @@ def _compare(item: Item, back: exchange.ReadEntry) -> Reimport:
     return Reimport(max(vols) if vols else None, max(areas), max(cents), fv, fa, fc, col)
 
 
-def _problems(item: Item, back: exchange.ReadEntry, d: Reimport, tol: float) -> list[str]:
+def _formula_check(item: Item, back: exchange.ReadEntry, expected: Expected | None) -> FormulaCheck | None:
+    """The file's and the in-memory shape's volume and area against the formulas' (None without figures)."""
+    if expected is None:
+        return None
+
+    def rel(value, reference):
+        return None if value is None or reference is None else _rel(value, reference)
+    return FormulaCheck(expected.source, expected.tolerance, expected.volume, expected.area,
+                        rel(back.props.volume, expected.volume), rel(back.props.area, expected.area),
+                        rel(item.props.volume, expected.volume), rel(item.props.area, expected.area))
+
+
+def _formula_note(figure: str, formula: FormulaCheck | None) -> str:
+    """Which of file and in-memory shape the formula sides with, for a message about ``figure``."""
+    if formula is None or getattr(formula, figure, None) is None:
+        return ""
+    return (f"; {figure} by the {formula.source} {getattr(formula, figure):.12g}: the file's is "
+            f"{getattr(formula, 'file_' + figure):.3g} from it, the in-memory shape's "
+            f"{getattr(formula, 'memory_' + figure):.3g}")
+
+
+def _figure_problems(where: str, item: Item, back: exchange.ReadEntry, d: Reimport, tol: float,
+                     formula: FormulaCheck | None) -> list[str]:
+    """File against in-memory shape (volume, area, centroid), and file against the formulas."""
+    bad = []
+    for figure in ("volume", "area", "centroid"):
+        value = getattr(d, figure)
+        if value is not None and not value <= tol:
+            shown = ("" if figure == "centroid" else
+                     f" (file {getattr(back.props, figure):.12g}, in memory {getattr(item.props, figure):.12g})")
+            bad.append(f"{where}: re-imported {figure} differs by {value:.3g} (relative) from the in-memory "
+                       f"shape's{shown}, tolerance {tol:g}{_formula_note(figure, formula)}")
+    for figure in ("volume", "area") if formula is not None else ():
+        value, bound = getattr(formula, "file_" + figure), formula.tolerance + tol
+        if value is not None and not value <= bound:
+            bad.append(f"{where}: the file's {figure} {getattr(back.props, figure):.12g} differs from the "
+                       f"{figure} by the {formula.source} {getattr(formula, figure):.12g} by {value:.3g} (relative), "
+                       f"tolerance {bound:.3g}; the in-memory shape's is {getattr(formula, 'memory_' + figure):.3g} "
+                       "from it")
+    return bad
+
+
+def _problems(item: Item, back: exchange.ReadEntry, d: Reimport, tol: float,
+              formula: FormulaCheck | None = None) -> list[str]:
     where = f"item {item.name!r}"
     bad = []
     if back.name != item.name:
@@ -308,17 +424,14 @@ def _problems(item: Item, back: exchange.ReadEntry, d: Reimport, tol: float) -> 
         bad.append(f"{where}: {len(back.solids)} solid(s) read back, wrote {len(item.solids)}")
     if (back.props.volume is None) != (item.props.volume is None):
         bad.append(f"{where}: volume read back as {back.props.volume}, wrote {item.props.volume}")
-    for field in ("volume", "area", "centroid"):
-        value = getattr(d, field)
-        if value is not None and not value <= tol:
-            bad.append(f"{where}: re-imported {field} differs by {value:.3g} (relative), tolerance {tol:g}")
-    for field, present in (("file_volume", item.props.volume is not None), ("file_area", True),
+    bad += _figure_problems(where, item, back, d, tol, formula)
+    for figure, present in (("file_volume", item.props.volume is not None), ("file_area", True),
                            ("file_centroid", True)):
-        value = getattr(d, field)
+        value = getattr(d, figure)
         if value is None and present:
-            bad.append(f"{where}: the file's validation property {field[5:]} was not read back")
+            bad.append(f"{where}: the file's validation property {figure[5:]} was not read back")
         elif value is not None and not value <= tol:
-            bad.append(f"{where}: the file's validation property {field[5:]} differs by {value:.3g} (relative)")
+            bad.append(f"{where}: the file's validation property {figure[5:]} differs by {value:.3g} (relative)")
     return bad
 
 
@@ -362,28 +475,54 @@ def verified(tmp: str, data: bytes, items: list[Item], options: StepOptions) -> 
         raise CheckFailed(f"STEP: the file does not read back ({exc})") from None
     if len(back) != len(items):
         raise CheckFailed(f"STEP: {len(back)} product(s) read back, wrote {len(items)}")
-    deltas, problems = [], []
-    for it, b in zip(items, back):
-        d = _compare(it, b)
+    deltas, formulas, problems = [], [], []
+    for it, b, expected in zip(items, back, options.expected_for(len(items))):
+        d, formula = _compare(it, b), _formula_check(it, b, expected)
         deltas.append(d)
-        problems += _problems(it, b, d, options.tolerance)
+        formulas.append(formula)
+        problems += _problems(it, b, d, options.tolerance, formula)
     if problems:
         raise CheckFailed("STEP re-import failed: " + "; ".join(problems))
-    return Verified(deltas, n_props)
+    return Verified(deltas, n_props, formulas)
 
 
 def _report(target: Path, items: list[Item], writing: Writing, result: Verified, options: StepOptions,
             notes: list[str]) -> StepReport:
+    formulas = result.formulas or [None] * len(items)
     out = tuple(StepItem(it.name, it.color, len(it.solids), topo.count(w, "face"), it.props.volume, it.props.area,
-                         it.props.centroid, tuple(SolidProps(s.volume, s.area, s.centroid) for s in it.solids), d)
-                for it, w, d in zip(items, writing.shapes, result.reimports))
+                         it.props.centroid, tuple(SolidProps(s.volume, s.area, s.centroid) for s in it.solids), d, f)
+                for it, w, d, f in zip(items, writing.shapes, result.reimports, formulas))
     return StepReport(str(target), options.unit, options.schema, target.stat().st_size, options.tolerance,
                       options.verify, result.validation_properties, out, writing.split_closed, writing.pcurves,
                       tuple(notes))
 
 
+def _memory_problems(items: list[Item], options: StepOptions) -> list[str]:
+    """Items whose in-memory shape already disagrees with its formulas: no file can agree with both."""
+    bad = []
+    for it, expected in zip(items, options.expected_for(len(items))):
+        for figure in ("volume", "area") if expected is not None else ():
+            value, reference = getattr(it.props, figure), getattr(expected, figure)
+            if value is None or reference is None:
+                continue
+            bound = expected.tolerance + options.tolerance
+            if not _rel(value, reference) <= bound:
+                bad.append(f"item {it.name!r}: the in-memory shape's {figure} {value:.12g} differs from the "
+                           f"{figure} by the {expected.source} {reference:.12g} by {_rel(value, reference):.3g} "
+                           f"(relative), tolerance {bound:.3g}")
+    return bad
+
+
 def write(items: list[Item], target: Path, options: StepOptions) -> StepReport:
-    """Write the first way of writing that verifies, atomically; CheckFailed naming them all when none does."""
+    """Write the first way of writing that verifies, atomically; CheckFailed naming them all when none does.
+
+    An item whose in-memory shape disagrees with its :class:`Expected` figures is refused first
+    (CheckFailed, nothing written): no way of writing can make the file agree with both.
+    """
+    problems = _memory_problems(items, options) if options.verify else []
+    if problems:
+        raise CheckFailed("STEP not written: " + "; ".join(problems) + " (no file can agree with both)")
+    ensure_folder(target)   # only now: a refused item leaves no new folder behind
     items, notes = converted(items)
     ways = writings(items, options)
     rejected: list[str] = []
