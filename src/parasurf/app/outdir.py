@@ -11,11 +11,13 @@ that killed runs left behind. So ``report.json`` always describes the files besi
 """
 from __future__ import annotations
 
+import _thread
 import contextlib
 import datetime
 import functools
 import os
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -41,6 +43,8 @@ LOCK_WAIT = 10.0
 _POLL = 0.1
 #: exit status after SIGTERM (128 + 15, as a shell reports a process it ended)
 EXIT_TERMINATED = 128 + signal.SIGTERM
+#: exit status after Ctrl-C (128 + SIGINT)
+EXIT_INTERRUPTED = 128 + signal.SIGINT
 
 
 def _lock_wait() -> float:
@@ -147,6 +151,18 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM arrived: handled exactly like an interrupt (Ctrl-C), then exit status 143."""
 
 
+#: seconds before a SIGTERM that came during an import is raised again
+_RETRY = 0.05
+
+
+def _in_import(frame: Any) -> bool:
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return True
+        frame = frame.f_back
+    return False
+
+
 def _handler(owner: int) -> Callable[[int, Any], None]:
     """The SIGTERM handler of process ``owner``: Terminated there, the default elsewhere."""
     def terminated(signum: int, frame: Any) -> None:
@@ -156,16 +172,35 @@ def _handler(owner: int) -> Callable[[int, Any], None]:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
             os.kill(os.getpid(), signal.SIGTERM)
             return
+        if _in_import(frame):
+            # Raised inside an import (OCP's, say) it would become that import's failure
+            # ("ImportError: initialization failed") and the part's: raise it once the import is done.
+            threading.Timer(_RETRY, _thread.interrupt_main, args=(signal.SIGTERM,)).start()
+            return
         # Once: a second SIGTERM must not cut short the cleanup the first one started.
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         raise Terminated("SIGTERM")
     return terminated
 
 
-def terminate_as_interrupt(func: Callable[..., Any]) -> Callable[..., Any]:
-    """Run ``func`` with SIGTERM raising :class:`Terminated`, then restore the previous handler.
+def _said(func: Callable[..., int], *args: Any, **kwargs: Any) -> int:
+    """``func``'s exit status; an interrupt that escaped it (its last lines) in one line and its status."""
+    try:
+        return func(*args, **kwargs)
+    except Terminated:
+        print("parasurf: terminated (SIGTERM)", file=sys.stderr)
+        return EXIT_TERMINATED
+    except KeyboardInterrupt:
+        print("parasurf: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
-    Only in the main thread (where Python runs signal handlers); elsewhere ``func`` runs as is.
+
+def terminate_as_interrupt(func: Callable[..., Any]) -> Callable[..., Any]:
+    """Run the command ``func`` with SIGTERM raising :class:`Terminated`, then restore the previous handler.
+
+    ``func`` returns an exit status; an interrupt it lets escape (SIGTERM or Ctrl-C while it
+    prints its last lines) is said in one line and gives 143 or 130. Only in the main thread
+    (where Python runs signal handlers); elsewhere ``func`` runs as is.
     """
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -173,7 +208,7 @@ def terminate_as_interrupt(func: Callable[..., Any]) -> Callable[..., Any]:
             return func(*args, **kwargs)
         previous = signal.signal(signal.SIGTERM, _handler(os.getpid()))
         try:
-            return func(*args, **kwargs)
+            return _said(func, *args, **kwargs)
         finally:
             signal.signal(signal.SIGTERM, previous)
     return wrapper
