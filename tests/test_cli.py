@@ -141,7 +141,10 @@ def test_build_passes_exit_0_and_writes(tmp_path, capsys, fake_kernel):
     assert (out / "ball.step").read_text() == "step inch\n" and (out / "ball.glb").exists()
     assert not (out / "ball.stl").exists()
     assert (out / "report.json").exists() and (out / "report.html").exists()
-    assert "passed" in stdout and "ball" in stdout and stderr == ""  # no TTY: no progress bar
+    # no TTY: no progress bar, a line per finished part (issue 8)
+    assert "passed" in stdout and "ball" in stdout and "\r" not in stderr
+    lines = stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("parasurf: [1/1] ball passed in "), stderr
 
 
 def test_failing_check_exit_1(tmp_path, capsys, fake_kernel):
@@ -163,7 +166,7 @@ def test_check_json_schema_and_writes_nothing(tmp_path, capsys, monkeypatch, fak
     monkeypatch.chdir(tmp_path)
     a = part_script(tmp_path, "first")
     b = part_script(tmp_path, "second", opts={"fake_fail": True})
-    code = cli.main(["check", str(a), str(b), "--json"])
+    code = cli.main(["check", str(a), str(b), "--json", "--no-progress"])
     stdout, stderr = capsys.readouterr()
     assert code == 1 and stderr == ""
     data = json.loads(stdout)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 import textwrap
 import types
 
@@ -367,8 +368,14 @@ def test_progress_bar_on_stream(tmp_path, fake_kernel):
     pipeline.run([script(tmp_path, "one"), script(tmp_path, "two")], None, progress=True, stream=stream)
     text = stream.getvalue()
     assert "\r[" in text and "2/2" in text and "one" in text and "two" in text and text.endswith("\n")
-    quiet = io.StringIO()  # a StringIO is no TTY: nothing is drawn by default
-    pipeline.run([script(tmp_path, "one")], None, stream=quiet)
+    lines = io.StringIO()  # a StringIO is no TTY: no bar by default, a line per finished part (issue 8)
+    pipeline.run([script(tmp_path, "one"), script(tmp_path, "two")], None, stream=lines)
+    got = lines.getvalue().splitlines()
+    assert "\r" not in lines.getvalue() and len(got) == 2
+    assert re.fullmatch(r"parasurf: \[1/2\] one passed in \d+\.\d s", got[0]), got
+    assert re.fullmatch(r"parasurf: \[2/2\] two passed in \d+\.\d s", got[1]), got
+    quiet = io.StringIO()
+    pipeline.run([script(tmp_path, "one")], None, stream=quiet, progress=False)
     assert quiet.getvalue() == ""
 
 

@@ -50,29 +50,78 @@ _TYPE_SHARE_CELLS = 16
 # ---------------------------------------------------------------------------
 # kernel layers, imported on first use (the analytic side must not need OCP)
 # ---------------------------------------------------------------------------
+def _made(part: Part):
+    """What the part's B-rep is made as (``solid``, ``thickness``, ``side``): the check holds it to that solid."""
+    from ..check import Made
+
+    return Made(part.solid, part.thickness, part.side)
+
+
 def _build(part: Part):
     from .. import brep
+    from ..check.subject import build_options
 
-    options = dict(part.build_options)
-    options.setdefault("solid", part.solid)
-    if part.thickness is not None:
-        options.setdefault("thickness", part.thickness)
-    return brep.build(part.surface, **options)
+    return brep.build(part.surface, **{**part.build_options, **build_options(_made(part))})
 
 
 def _check(part: Part, built, samples):
     from .. import check
 
-    return check.cross_check(part.surface, shape=built, samples=samples)
+    made = _made(part)
+    return check.cross_check(part.surface, shape=built, samples=samples, solid=made.solid,
+                             thickness=made.thickness, side=made.side)
 
 
-def _export(fmt: str, part: Part, built, path: Path, unit: str):
+#: relative re-import tolerance of a STEP file against the in-memory shape (``export_step``'s default)
+_REIMPORT_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class _Checked:
+    """A B-rep as the export stage gets it: the build, and what its file must measure.
+
+    ``tolerance`` is the relative re-import tolerance of the STEP file against the in-memory
+    shape; ``expected`` the formulas' figures the file must agree with too (``io.step.Expected``,
+    None without).
+    """
+
+    built: Any
+    tolerance: float = _REIMPORT_TOLERANCE
+    expected: Any = None
+
+
+def _checked(built, report) -> _Checked:
+    """The :class:`_Checked` of ``built`` from the cross-check's ``report`` (None: no figures).
+
+    File and in-memory shape are the same geometry measured by the same integrator; a fitted
+    part's measures are only held to its recorded fit (the check's area and volume bound,
+    ``measure_per_tolerance`` x tolerance / size), so the file is held to no less. Where the
+    check compared all faces with a formula (the solid's, or the sheet's area), the file must
+    agree with that formula too, to the same bound widened by the formula's error estimate.
+    """
+    from ..io import step
+
+    if report is None:
+        return _Checked(built)
+    bound = max(float(report.bounds.get("area_rel", 0.0)), float(report.bounds.get("volume_rel", 0.0)))
+    how = report.measures or {}
+    if how.get("scope") not in ("solid", "surface") or report.area_analytic is None:
+        return _Checked(built, max(_REIMPORT_TOLERANCE, bound))
+    solid = how.get("scope") == "solid"
+    source = f"solid's formula ({how.get('analytic_method')})" if solid else "analytic surface"
+    expected = step.Expected(report.volume_analytic if solid else None, report.area_analytic,
+                             bound + float(how.get("analytic_error") or 0.0), source)
+    return _Checked(built, max(_REIMPORT_TOLERANCE, bound), expected)
+
+
+def _export(fmt: str, part: Part, checked: _Checked, path: Path, unit: str):
     from ..io import export
 
     # (part, shape) entries: the export takes the part's name and colour from it.
-    items = [(part, built)]
+    items = [(part, checked.built)]
     if fmt == "step":
-        return export.export_step(items, path, unit=unit)
+        return export.export_step(items, path, unit=unit, tolerance=checked.tolerance,
+                                  expected=None if checked.expected is None else [checked.expected])
     if fmt == "stl":
         return export.export_stl(items, path)
     return export.export_gltf(items, path)
@@ -195,8 +244,11 @@ def _check_stage(work: _Work) -> None:
     record.distance_bound = _float(report.tolerance)
     for key in _CHECK_FIGURES:
         setattr(record, key, _float(getattr(report, key)))
+    record.measures = dict(report.measures or {})
     record.valid, record.check_passed = bool(report.valid), bool(report.passed)
     record.check_reasons = [str(r) for r in report.reasons]
+    # the check's own stages (projection, validity, measures, ...) beside the pipeline's
+    record.timings.update({f"check_{k}": float(v) for k, v in (report.timings or {}).items() if k != "total"})
     if not report.passed:
         record.problems.extend(record.check_reasons or ["the cross-check failed"])
 
@@ -254,12 +306,12 @@ def _run_stages(work: _Work) -> None:
 # ---------------------------------------------------------------------------
 def _export_summary(d: dict) -> dict:
     """What the report keeps of an export report: size, unit, and the re-read comparison."""
-    keep = ("unit", "schema", "bytes", "verified", "validation_properties", "split_closed", "pcurves", "notes",
-            "triangles", "deflection")
+    keep = ("unit", "schema", "bytes", "tolerance", "verified", "validation_properties", "split_closed", "pcurves",
+            "notes", "triangles", "deflection")
     out = {k: d[k] for k in keep if k in d}
     items = d.get("items") or []
     if items:
-        out["items"] = [{k: it.get(k) for k in ("name", "n_solids", "n_faces", "volume", "area", "reimport")}
+        out["items"] = [{k: it.get(k) for k in ("name", "n_solids", "n_faces", "volume", "area", "reimport", "formula")}
                         for it in items]
     return out
 
@@ -272,15 +324,19 @@ def _write_exports(work: _Work, outdir: Path, formats: tuple[str, ...], unit: st
     """Export in each format until one fails (the failure becomes a problem of the part)."""
     record = work.record
     started = time.perf_counter()
+    checked = _checked(work.built, work.report)
     for fmt in formats:
         path = outdir / _file_name(work.part.name, fmt)
+        begun = time.perf_counter()
         try:
-            written = _export(fmt, work.part, work.built, path, unit)
+            written = _export(fmt, work.part, checked, path, unit)
         except KeyboardInterrupt:
             raise
         except Exception as exc:  # noqa: BLE001
             record.problems.append(f"export {fmt}: {one_line(exc)}")
             break
+        finally:
+            record.timings[f"export_{fmt}"] = time.perf_counter() - begun
         record.files[fmt] = str(path)
         if written is not None:
             record.exports[fmt] = _export_summary(written.to_dict())
@@ -396,10 +452,12 @@ def _surface_types(part: Part) -> dict:
 
 
 def _surface_types_stage(work: _Work) -> None:
+    started = time.perf_counter()
     try:
         work.record.surface_types = _surface_types(work.part)
     except Exception as exc:  # noqa: BLE001 - the share table is informative only
         work.record.surface_types = {"error": one_line(exc)}
+    work.record.timings["surface_types"] = time.perf_counter() - started
 
 
 # ---------------------------------------------------------------------------
@@ -496,19 +554,23 @@ def _prepare_outdir(outdir: Path) -> None:
 
 
 class Progress:
-    """A one-line progress bar on a stream (stderr): counts, current part, elapsed time.
+    """Progress on a stream (stderr): a bar redrawn in place on a terminal, else a line per finished part.
 
-    Draws only when ``enabled``; redraws in place with a carriage return.
+    ``enabled`` True draws the bar, False shows nothing, None (default) draws the bar when the
+    stream is a terminal and otherwise writes one line per finished part (its name, status and
+    seconds), so that a long run in a log or a pipe says what it does.
     """
 
     def __init__(self, total: int, *, stream=None, enabled: bool | None = None, width: int = 24):
         self.stream = sys.stderr if stream is None else stream
-        if enabled is None:
-            isatty = getattr(self.stream, "isatty", None)
-            enabled = bool(isatty and isatty())
-        self.enabled, self.total, self.width = enabled, total, width
+        isatty = getattr(self.stream, "isatty", None)
+        terminal = bool(isatty and isatty())
+        self.enabled = terminal if enabled is None else bool(enabled)
+        self.lines = enabled is None and not terminal
+        self.total, self.width = total, width
         self.done, self.failed, self.start = 0, 0, time.perf_counter()
         self._last = 0
+        self._begun: dict[str, float] = {}
 
     def _draw(self, label: str) -> None:
         if not self.enabled:
@@ -523,12 +585,24 @@ class Progress:
         self.stream.write("\r" + text + " " * pad)
         self.stream.flush()
 
+    def _line(self, name: str, status: Status, seconds: float | None) -> None:
+        took = "" if seconds is None else f" in {seconds:.1f} s"
+        self.stream.write(f"parasurf: [{self.done}/{self.total}] {name} {Status(status).value}{took}\n")
+        self.stream.flush()
+
     def begin(self, name: str) -> None:
+        self._begun[name] = time.perf_counter()
         self._draw(name)
 
-    def advance(self, name: str, status: Status) -> None:
+    def advance(self, name: str, status: Status, seconds: float | None = None) -> None:
+        """One part finished; ``seconds`` it took (default: since :meth:`begin` of that name)."""
         self.done += 1
         self.failed += status == Status.FAILED
+        begun = self._begun.pop(name, None)
+        if seconds is None and begun is not None:
+            seconds = time.perf_counter() - begun
+        if self.lines:
+            self._line(name, status, seconds)
         self._draw(name)
 
     def close(self) -> None:

@@ -19,6 +19,7 @@ PART_FIELDS = (
     "max_distance", "rms_distance", "max_normal_angle", "max_curvature_error", "area_analytic", "area_brep",
     "volume_analytic", "volume_brep", "size", "distance_bound", "independent", "valid", "passed", "check_passed",
     "check_reasons", "surface_types", "unit", "step_unit", "files", "exports", "step", "pictures", "timings",
+    "measures",
 )
 
 
@@ -104,6 +105,11 @@ class PartRecord:
     """Everything the pipeline found about one part (see :data:`PART_FIELDS` for its JSON form).
 
     Lengths are in ``unit`` (the model's millimetres); ``step_unit`` is the STEP file's unit.
+    ``area_analytic`` and ``volume_analytic`` are the solid's, from its formulas, when the B-rep is a
+    solid (capped, swept or thickened; ``measures["scope"]`` is then "solid" and
+    ``measures["analytic_method"]`` says which formula), else the analytic surface's. ``timings``
+    holds the seconds of every stage: book, build, check (and its own stages as ``check_<stage>``),
+    independent, ``export_<format>`` and export (all formats), pictures, surface_types, total.
     ``check_passed`` is the cross-check's own verdict; ``passed`` is the part's (``status`` is
     passed), which also weighs the book values, the independent projection and the export. Paths
     are absolute; the report makes them relative to itself.
@@ -147,6 +153,7 @@ class PartRecord:
     picture_sources: dict = field(default_factory=dict)
     picture_problems: list = field(default_factory=list)
     timings: dict = field(default_factory=dict)
+    measures: dict = field(default_factory=dict)
 
     @property
     def decision(self) -> Decision:
