@@ -157,14 +157,12 @@ def _spans(shape: TopoDS_Shape) -> TopoDS_Shape:
 
 
 def _pieces(shape: TopoDS_Shape, max_area: float) -> TopoDS_Shape:
-    """A copy of ``shape`` with every face cut into pieces of at most ``max_area`` (of an :func:`_unshared` copy)."""
+    """A copy of ``shape`` with every face cut into pieces of at most ``max_area``."""
     try:
-        div = ShapeUpgrade_ShapeDivideArea(_unshared(shape))
+        div = ShapeUpgrade_ShapeDivideArea(shape)
         div.MaxArea = max_area
         div.Perform()
         out = div.Result()
-    except KernelError:
-        raise
     except Exception as exc:  # noqa: BLE001
         raise KernelError("ShapeUpgrade_ShapeDivideArea", str(exc)) from None
     return shape if out.IsNull() else out
