@@ -21,6 +21,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from .outdir import EXIT_TERMINATED, Terminated, terminate_as_interrupt
 
 __all__ = ["main", "default_examples"]
 
@@ -181,6 +182,7 @@ def _summary_lines(report: dict) -> list[str]:
     return lines
 
 
+@terminate_as_interrupt  # SIGTERM cleans up as Ctrl-C does (temporary files, the folder's lock)
 def main(argv=None) -> int:
     """Run the command line; returns the exit status (the console script exits with it)."""
     from . import parallel
@@ -214,6 +216,9 @@ def main(argv=None) -> int:
     except UserError as exc:
         print(f"parasurf: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except Terminated:
+        print("parasurf: terminated (SIGTERM)", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("parasurf: interrupted", file=sys.stderr)
         return 130

@@ -27,6 +27,7 @@ import numpy as np
 from ..errors import UserError
 from ..io import atomic
 from ..part import Part
+from .outdir import claimed
 from .record import BookRow, IndependentSummary, PartRecord, Status
 from .scripts import collect, load_parts, one_line
 
@@ -330,8 +331,8 @@ def _write_exports(work: _Work, outdir: Path, formats: tuple[str, ...], unit: st
         begun = time.perf_counter()
         try:
             written = _export(fmt, work.part, checked, path, unit)
-        except KeyboardInterrupt:
-            raise
+        except (KeyboardInterrupt, atomic.NoSpace):
+            raise  # a full disk is the folder's, not the part's: the run stops (exit 2, the OS's words)
         except Exception as exc:  # noqa: BLE001
             record.problems.append(f"export {fmt}: {one_line(exc)}")
             break
@@ -739,19 +740,21 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     outdir = None if outdir is None else Path(outdir)
     if outdir is not None:
         _prepare_outdir(outdir)
-    started = time.time()
-    bar = Progress(len(pairs), stream=stream, enabled=progress)
-    options = {"formats": formats, "unit": unit, "pictures": pictures, "samples": samples}
-    if scheduler is None and min(jobs, len(pairs)) == 1:
-        records = _process_all(pairs, outdir, bar, **options)
-    else:
-        records = _process_in_workers(pairs, outdir, bar, jobs=jobs, scheduler=scheduler, **options)
-    report = report_json.build_report([r.to_dict() for r in records], outdir=outdir, started=started,
-                                      command=command, scripts=[str(p) for p in paths], formats=formats, unit=unit)
-    if outdir is not None:
-        try:
-            report_json.write_json(report, outdir / "report.json")
-            report_html.write_html(report, outdir / "report.html", pictures_root=outdir)
-        except OSError as exc:
-            raise UserError(f"{outdir}: cannot write the report ({exc.strerror or exc})") from None
+    # One writer per folder: the report must describe the files beside it (app/outdir.py).
+    with claimed(outdir):
+        started = time.time()
+        bar = Progress(len(pairs), stream=stream, enabled=progress)
+        options = {"formats": formats, "unit": unit, "pictures": pictures, "samples": samples}
+        if scheduler is None and min(jobs, len(pairs)) == 1:
+            records = _process_all(pairs, outdir, bar, **options)
+        else:
+            records = _process_in_workers(pairs, outdir, bar, jobs=jobs, scheduler=scheduler, **options)
+        report = report_json.build_report([r.to_dict() for r in records], outdir=outdir, started=started,
+                                          command=command, scripts=[str(p) for p in paths], formats=formats, unit=unit)
+        if outdir is not None:
+            try:
+                report_json.write_json(report, outdir / "report.json")
+                report_html.write_html(report, outdir / "report.html", pictures_root=outdir)
+            except OSError as exc:
+                raise UserError(f"{outdir}: cannot write the report ({exc.strerror or exc})") from None
     return report
