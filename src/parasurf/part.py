@@ -13,6 +13,7 @@ the part's size) and the colour.
 from __future__ import annotations
 
 import numbers
+import os
 import re
 from dataclasses import dataclass, field
 from typing import Any
@@ -182,6 +183,38 @@ def _numbers(name: str, value: Any, size: int | None = None) -> tuple[float, ...
     return tuple(float(x) for x in arr)
 
 
+#: suffixes of a STEP file given as ``Part.against`` (compared ignoring case)
+STEP_SUFFIXES = (".step", ".stp")
+#: top-level packages whose objects ``Part.against`` takes as shapes (checked when the part is checked)
+SHAPE_LIBRARIES = ("build123d", "cadquery", "OCP")
+
+
+def _against(against: Any) -> Any:
+    """A STEP file path made absolute, or a shape object of a CAD library, or None."""
+    if against is None:
+        return None
+    if isinstance(against, str | os.PathLike):
+        path = os.path.abspath(os.fspath(against))
+        if not path.lower().endswith(STEP_SUFFIXES):
+            raise ValueError(f"against: expected a STEP file ({', '.join(STEP_SUFFIXES)}) or a shape, got {path!r}")
+        return path
+    if type(against).__module__.partition(".")[0] in SHAPE_LIBRARIES:
+        return against
+    raise ValueError(f"against: expected a STEP file path or a build123d / CadQuery / OCP shape, "
+                     f"got {type(against).__name__}")
+
+
+def _min_coverage(value: Any, against: Any) -> float | None:
+    if value is None:
+        return None
+    if against is None:
+        raise ValueError("min_coverage: only with against= (the share of the samples the user's B-rep carries)")
+    share = _validate.scalar("min_coverage", value, positive=True)
+    if share > 1:
+        raise ValueError(f"min_coverage: expected a fraction in (0, 1], got {share!r}")
+    return share
+
+
 @dataclass(frozen=True)
 class BookValue:
     """A value the text prints, beside the one parasurf computes.
@@ -256,6 +289,13 @@ class Part:
     side : {"outside", "inside", "both"}
         With ``thickness``: the material lies along the analytic normal Q_u x Q_v (Eq. 6-13), against
         it, or half on each side.
+    against : str, os.PathLike or shape, optional
+        The user's own B-rep to check instead of parasurf's build: a STEP file (``.step``,
+        ``.stp``; made absolute; of several products, the one named as the part) or a
+        build123d, CadQuery or OCP shape (``parasurf check --against`` sets it from the command line).
+    min_coverage : float, optional
+        With ``against``: the share of the samples the B-rep must carry, in (0, 1]; below 1 the
+        deviation is judged on the carried samples (an edited part). Default: all of them.
 
     Raises
     ------
@@ -275,6 +315,8 @@ class Part:
     samples: tuple[int, int] = (64, 64)
     build_options: dict = field(default_factory=dict)
     side: str = "outside"
+    against: Any = None
+    min_coverage: float | None = None
 
     def __post_init__(self) -> None:
         check_name(self.name)
@@ -293,5 +335,7 @@ class Part:
         checked["thickness"] = _thickness(self.thickness, self.surface)
         if not (isinstance(self.side, str) and self.side in SIDES):
             raise ValueError(f"side: expected one of {', '.join(map(repr, SIDES))}, got {self.side!r}")
+        checked["against"] = _against(self.against)
+        checked["min_coverage"] = _min_coverage(self.min_coverage, checked["against"])
         for key, value in checked.items():
             object.__setattr__(self, key, value)  # frozen: the checked, normalised value is the field

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 __all__ = ["Status", "Decision", "decide", "BookRow", "IndependentSummary", "PartRecord", "PART_FIELDS"]
 
@@ -19,7 +20,8 @@ PART_FIELDS = (
     "max_distance", "rms_distance", "max_normal_angle", "max_curvature_error", "area_analytic", "area_brep",
     "volume_analytic", "volume_brep", "size", "distance_bound", "independent", "valid", "passed", "check_passed",
     "check_reasons", "surface_types", "unit", "step_unit", "files", "exports", "step", "pictures", "timings",
-    "measures",
+    "measures", "coverage", "covered", "covered_max_distance", "coverage_map", "against", "operations",
+    "frame_diagnosis", "interop_problems",
 )
 
 
@@ -112,7 +114,11 @@ class PartRecord:
     independent, ``export_<format>`` and export (all formats), pictures, surface_types, total.
     ``check_passed`` is the cross-check's own verdict; ``passed`` is the part's (``status`` is
     passed), which also weighs the book values, the independent projection and the export. Paths
-    are absolute; the report makes them relative to itself.
+    are absolute; the report makes them relative to itself. ``coverage`` .. ``interop_problems``
+    are :mod:`parasurf.app.against`'s: the share of samples the B-rep carries (and its (u, v) map
+    where the B-rep is the user's or not all are carried), the user's B-rep (``against``), the
+    library operations and their frame diagnosis, and what could not be compared; ``measures``
+    also gets the B-rep's accurate figures beside the kernel default there.
     """
 
     name: str
@@ -154,6 +160,14 @@ class PartRecord:
     picture_problems: list = field(default_factory=list)
     timings: dict = field(default_factory=dict)
     measures: dict = field(default_factory=dict)
+    coverage: float | None = None
+    covered: int | None = None
+    covered_max_distance: float | None = None
+    coverage_map: list | None = None
+    against: Any = None
+    operations: list | None = None
+    frame_diagnosis: list | None = None
+    interop_problems: list = field(default_factory=list)
 
     @property
     def decision(self) -> Decision:
@@ -188,6 +202,7 @@ class PartRecord:
         out["status"] = self.status.value
         out["book"] = [row.to_dict() for row in self.book]
         out["independent"] = None if self.independent is None else self.independent.to_dict()
+        out["against"] = None if self.against is None else self.against.to_dict()
         out["problems"], out["notes"] = list(self.problems), list(self.notes)
         out["files"], out["exports"], out["pictures"] = dict(self.files), dict(self.exports), dict(self.pictures)
         return out

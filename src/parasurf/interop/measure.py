@@ -89,12 +89,15 @@ def _relative(value: float | None, reference: float | None) -> float | None:
     return abs(value - reference) / abs(reference) if reference != 0 else abs(value)
 
 
-def measure(shape: Any) -> Measures:
+def measure(shape: Any, *, accurate: kernel_props.Props | None = None) -> Measures:
     """Accurate area, volume and centroid of ``shape``, with error estimates and the kernel default beside them.
 
     Parameters
     ----------
     shape : build123d Shape, cadquery Shape or Workplane, TopoDS_Shape or BrepBuild
+    accurate : Props, optional
+        ``parasurf.kernel.props.props(shape)`` when it is at hand already (a STEP reader's
+        figures): not computed again.
 
     Returns
     -------
@@ -109,7 +112,8 @@ def measure(shape: Any) -> Measures:
     (True, True)
     """
     shape = topods(shape)
-    accurate = kernel_props.props(shape)
+    if accurate is None:
+        accurate = kernel_props.props(shape)
     area, volume = default_figures(shape)
     area_off = _relative(area, accurate.area)
     volume_off = _relative(volume, accurate.volume)
