@@ -508,3 +508,74 @@ def test_props_is_one_integrator_with_error_estimates():
     assert sum(f.area for f in per_face) == p.area   # the check's figure is the export's
     solid = props.solid_volume(props.topo.solids(shape)[0], faces)
     assert solid.method == "quadrature" and solid.volume == p.volume
+
+
+# -- the solid's figures (issue 8) ------------------------------------------------------
+#: a flanged bushing: bore 5, shank 7 x 15 long, flange 12 x 3 thick, as a closed meridian polygon
+BUSHING = [(5, 0, 0), (12, 0, 0), (12, 0, 3), (7, 0, 3), (7, 0, 15), (5, 0, 15)]
+
+
+def _bushing_closed_forms() -> tuple[float, float]:
+    # Pappus on the two rectangles of the meridian (flange r 5..12 x z 0..3, shank r 5..7 x z 3..15);
+    # area: three cylinders (r 12 x 3, r 7 x 12, bore r 5 x 15) and three annuli (bottom 5..12,
+    # the flange's top 7..12, the shank's end 5..7)
+    volume = math.pi * ((12 ** 2 - 5 ** 2) * 3 + (7 ** 2 - 5 ** 2) * 12)
+    area = (2 * math.pi * (12 * 3 + 7 * 12 + 5 * 15)
+            + math.pi * ((12 ** 2 - 5 ** 2) + (12 ** 2 - 7 ** 2) + (7 ** 2 - 5 ** 2)))
+    return volume, area
+
+
+@pytest.mark.parametrize("grid", [(2, 2), (5, 5), (64, 64)])
+def test_samples_cap_only_sampling_never_what_is_measured(grid):
+    # a revolved polyline bushing: its area and volume are the solid's over all faces, whatever the grid
+    s = ps.Revolution(ps.Polyline(BUSHING, closed=True), axis_point=(0, 0, 0), axis_direction=(0, 0, 1))
+    r = cross_check(s, samples=grid, solid="auto")
+    _ok(r)
+    volume, area = _bushing_closed_forms()
+    assert r.measures["scope"] == "solid" and r.measures["analytic_method"] == "pappus"
+    assert r.counts["measured_faces"] == r.counts["faces"]
+    assert abs(r.volume_analytic - volume) <= 1e-12 * volume and abs(r.area_analytic - area) <= 1e-12 * area
+    assert abs(r.volume_brep - volume) <= 1e-9 * volume and abs(r.area_brep - area) <= 1e-9 * area
+
+
+def _frustum_wall(r1, r2, h, t, n_r, n_z):
+    """Volume and area of a conical wall: the meridian segment (r1, 0) -> (r2, h) offset by t along the
+    unit normal (n_r, n_z). Pappus on the t x L rectangle; two conical sheets and two conical rim bands."""
+    slant = math.hypot(r2 - r1, h)
+    o1, o2 = r1 + t * n_r, r2 + t * n_r
+    volume = 2 * math.pi * (slant * t) * (0.5 * (r1 + r2) + 0.5 * t * n_r)
+    area = math.pi * (r1 + r2) * slant + math.pi * (o1 + o2) * slant + math.pi * (r1 + o1) * t + math.pi * (r2 + o2) * t
+    return volume, area
+
+
+def test_thickened_frustum_is_held_to_steiner_and_its_closed_form():
+    s = ps.Revolution(ps.Line([20, 0, 0], [12, 0, 15]), axis_point=(0, 0, 0), axis_direction=(0, 0, 1))
+    n = s.normal(0.5, 0.0)                     # in the xz plane: (n_r, 0, n_z)
+    volume, area = _frustum_wall(20, 12, 15, 1.5, n[0], n[2])
+    r = cross_check(s, samples=(8, 8), thickness=1.5)
+    _ok(r)
+    assert r.measures["scope"] == "solid" and r.measures["analytic_method"] == "steiner"
+    assert abs(r.volume_analytic - volume) <= 1e-12 * volume and abs(r.area_analytic - area) <= 1e-12 * area
+    assert abs(r.volume_brep - volume) <= 1e-9 * volume
+
+
+def test_solid_figures_fail_a_solid_that_is_not_the_formulas():
+    # a 1.5 mm wall checked as the 1.6 mm wall it was said to be: the mid-surface is right (the
+    # distances pass), the solid's volume and area are not
+    s = ps.Revolution(ps.Line([20, 0, 0], [12, 0, 15]), axis_point=(0, 0, 0), axis_direction=(0, 0, 1))
+    r = cross_check(s, build(s, thickness=1.5), samples=(8, 8), thickness=1.6)
+    assert not r.passed and r.max_distance <= r.tolerance
+    assert any(x.startswith("volume: the solid's formulas") for x in r.reasons), r.reasons
+    assert any(x.startswith("area: the solid's formulas") and "(all 4 faces)" in x for x in r.reasons), r.reasons
+
+
+def test_no_formula_for_the_solid_falls_back_to_the_surface_with_a_note():
+    # a square sheet said to be made "auto" but handed a box: no formula closes the sheet into that
+    # solid, so the sheet is compared with the face carrying it, and a note says why
+    from build123d import Solid
+    sq = ps.Bilinear([0, 0, 1], [0, 3, 1], [2, 0, 1], [2, 3, 1])
+    r = cross_check(sq, Solid.make_box(2, 3, 1), samples=(12, 12), solid="auto")
+    _ok(r)
+    assert r.measures["scope"] == "carrying faces" and r.volume_analytic is None
+    assert abs(r.area_brep - 6.0) <= 1e-12 * 6
+    assert any(n.startswith("no formula for the solid's volume and area") for n in r.notes), r.notes

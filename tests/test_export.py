@@ -713,3 +713,57 @@ def test_revolved_conics_are_written_as_exact_rational_bsplines(tmp_path):
     # the check can fail: nothing is within a negative distance
     with pytest.raises(KernelError, match="deviates"):
         prepare.exact_nurbs_conics(built.shape.wrapped, -1.0)
+
+
+# --------------------------------------------------------------------------- the formulas' figures (issue 8)
+
+def _closed_form(cube_edge=10.0, tolerance=1e-9):
+    # a cube of edge 10: volume 1000, area 600
+    return export.Expected(cube_edge ** 3, 6 * cube_edge ** 2, tolerance, "closed form")
+
+
+def test_expected_figures_are_recorded_beside_file_and_shape(tmp_path, cube):
+    report = export.export_step([("c", cube)], tmp_path / "c.step", expected=[_closed_form()])
+    f = report.items[0].formula
+    assert f.source == "closed form" and f.volume == 1000.0 and f.area == 600.0
+    assert f.file_volume <= 1e-12 and f.file_area <= 1e-12
+    assert f.memory_volume <= 1e-12 and f.memory_area <= 1e-12
+    assert report.to_dict()["items"][0]["formula"]["file_volume"] == f.file_volume
+
+
+def test_a_shape_off_its_formulas_is_refused_before_anything_is_written(tmp_path, cube):
+    with pytest.raises(CheckFailed, match=r"STEP not written: item 'c': the in-memory shape's volume 1000 differs "
+                                          r"from the volume by the closed form 1001 by 0\.000999"):
+        export.export_step([("c", cube)], tmp_path / "out" / "c.step",
+                           expected=[export.Expected(1001.0, 600.0, 1e-9, "closed form")])
+    assert files(tmp_path) == []   # not even the folder
+
+
+def test_a_file_off_the_shape_says_which_agrees_with_the_formula(tmp_path, cube, monkeypatch):
+    real = step._reread_step
+
+    def shrunk(tmp):  # the file "comes back" 1 % smaller in volume
+        back = real(tmp)
+        p = back[0].props
+        return [back[0].__class__(**{**back[0].__dict__, "props": p.__class__(p.volume * 0.99, p.area, p.centroid)})]
+    monkeypatch.setattr(step, "_reread_step", shrunk)
+    with pytest.raises(CheckFailed) as caught:
+        export.export_step([("c", cube)], tmp_path / "c.step", expected=[_closed_form()])
+    message = str(caught.value)
+    assert re.search(r"re-imported volume differs by 0\.01 \(relative\) from the in-memory shape's "
+                     r"\(file 990, in memory 1000\), tolerance 1e-06; volume by the closed form 1000: "
+                     r"the file's is 0\.01 from it, the in-memory shape's 0;", message), message
+    assert "the file's volume 990 differs from the volume by the closed form 1000 by 0.01" in message
+    assert files(tmp_path) == []
+
+
+def test_expected_argument_is_checked(tmp_path, cube):
+    with pytest.raises(ValueError, match=r"expected: expected 1 entries \(one per item\), got 2"):
+        export.export_step([("c", cube)], tmp_path / "c.step", expected=[None, None])
+    with pytest.raises(ValueError, match=r"expected\[0\]: expected a parasurf.io.step.Expected or None"):
+        export.export_step([("c", cube)], tmp_path / "c.step", expected=[(1000.0, 600.0)])
+    with pytest.raises(ValueError, match=r"expected: expected a sequence"):
+        export.export_step([("c", cube)], tmp_path / "c.step", expected=_closed_form())
+    with pytest.raises(ValueError, match=r"expected\[0\].tolerance"):
+        export.export_step([("c", cube)], tmp_path / "c.step", expected=[_closed_form(tolerance=-1.0)])
+    assert files(tmp_path) == []

@@ -497,3 +497,49 @@ def test_run_folder_failing_midway_is_a_user_error(tmp_path, fake_kernel, monkey
     monkeypatch.setattr(pipeline, "_write_bytes", full)
     with pytest.raises(UserError, match="cannot write \\(No space left on device, .*ball-surface.png\\)"):
         pipeline.run([script(tmp_path)], tmp_path / "out")
+
+
+# ---------------------------------------------------------------------------
+# the real kernel: the solid's figures, what --samples caps, stage times (issue 8)
+# ---------------------------------------------------------------------------
+BUSHING_SCRIPT = """\
+import parasurf as ps
+PROFILE = [(5, 0, 0), (12, 0, 0), (12, 0, 3), (7, 0, 3), (7, 0, 15), (5, 0, 15)]
+PARTS = [ps.Part("bushing", ps.Revolution(ps.Polyline(PROFILE, closed=True), axis_point=(0, 0, 0),
+                                          axis_direction=(0, 0, 1)), description="flanged bushing")]
+"""
+
+
+@pytest.mark.parametrize("cap", [(5, 5), (64, 64)])
+def test_flanged_bushing_passes_whatever_the_samples_cap(tmp_path, cap):
+    # Pappus on the meridian's two rectangles (flange r 5..12 x 3, shank r 5..7 x 12); area: three
+    # cylinders and three annuli
+    volume = math.pi * ((12 ** 2 - 5 ** 2) * 3 + (7 ** 2 - 5 ** 2) * 12)
+    area = (2 * math.pi * (12 * 3 + 7 * 12 + 5 * 15)
+            + math.pi * ((12 ** 2 - 5 ** 2) + (12 ** 2 - 7 ** 2) + (7 ** 2 - 5 ** 2)))
+    report = pipeline.run([_write(tmp_path / "bushing.py", BUSHING_SCRIPT)], None, samples=cap, progress=False,
+                          command="check")
+    (p,) = report["parts"]
+    assert p["status"] == "passed", p["reason"]
+    assert p["samples"] == list(cap)
+    assert abs(p["volume_analytic"] - volume) <= 1e-12 * volume and abs(p["area_analytic"] - area) <= 1e-12 * area
+    assert abs(p["volume_brep"] - volume) <= 1e-9 * volume and abs(p["area_brep"] - area) <= 1e-9 * area
+    assert p["measures"]["scope"] == "solid" and p["measures"]["analytic_method"] == "pappus"
+
+
+def test_thickened_part_reports_the_solids_figures_and_every_stage_time(tmp_path):
+    # a 1.5 mm conical wall: Pappus on the t x slant rectangle offset along the unit normal (n_r, n_z)
+    surface = ps.Revolution(ps.Line([20, 0, 0], [12, 0, 15]), axis_point=(0, 0, 0), axis_direction=(0, 0, 1))
+    n_r = surface.normal(0.5, 0.0)[0]
+    slant, t = math.hypot(8, 15), 1.5
+    volume = 2 * math.pi * slant * t * (16 + 0.5 * t * n_r)
+    part = ps.Part("wall", surface, thickness=t, description="conical wall")
+    rec = pipeline.process_part(part, tmp_path, formats=("step", "stl"), pictures=False)
+    assert rec.status == "passed", rec.reason
+    assert abs(rec.volume_analytic - volume) <= 1e-12 * volume
+    assert rec.measures["analytic_method"] == "steiner"
+    formula = rec.exports["step"]["items"][0]["formula"]
+    assert formula["volume"] == rec.volume_analytic and formula["file_volume"] <= 1e-9
+    assert {"book", "build", "check", "check_projection", "check_measures", "independent", "export_step",
+            "export_stl", "export", "surface_types", "total"} <= set(rec.timings)
+    assert all(isinstance(v, float) and v >= 0 for v in rec.timings.values())
