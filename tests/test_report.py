@@ -159,3 +159,23 @@ def test_type_map_draws_each_class_in_its_colour():
     assert _has(px, hyperbolic, 3000) and _has(px, parabolic, 3000)
     assert not _has(px, elliptic, 1000) and not _has(px, planar, 1000)
     assert _has(px, elliptic, 20) and _has(px, planar, 20)  # legend entries are always shown
+
+
+def test_writers_make_a_missing_folder_or_name_the_path(tmp_path, records):
+    # issue 8: the folder is made when its parent exists; deeper is a ValueError naming the path
+    rep = report_json.build_report(records, outdir=tmp_path)
+    report_json.write_json(rep, tmp_path / "new" / "report.json")
+    report_html.write_html(rep, tmp_path / "other" / "report.html", pictures_root=tmp_path)
+    assert json.loads((tmp_path / "new" / "report.json").read_text())["summary"]["total"] == 4
+    assert (tmp_path / "other" / "report.html").read_text().startswith("<!DOCTYPE html>")
+    with pytest.raises(ValueError, match=r"missing.*and so is its parent"):
+        report_json.write_json(rep, tmp_path / "a" / "b" / "report.json")
+    assert not (tmp_path / "a").exists()
+
+
+def test_page_says_what_the_area_and_volume_are_measured_against(tmp_path, records):
+    records[0]["measures"] = {"scope": "solid", "analytic_method": "steiner"}
+    records[1]["measures"] = {"scope": "carrying faces", "analytic_method": "surface"}
+    page = report_html.render_html(report_json.build_report(records, outdir=tmp_path), pictures_root=tmp_path)
+    assert "the solid&#x27;s formulas (steiner), against all faces and solids" in page
+    assert "the analytic surface, against the faces carrying it" in page

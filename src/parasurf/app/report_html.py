@@ -156,6 +156,18 @@ def _measure_row(p: dict, what: str, unit: str) -> str:
             f'<small>(rel. {_rel_diff(analytic, brep)})</small>')
 
 
+#: what the analytic area and volume are, by the check's scope (``record.measures["scope"]``)
+_SCOPES = {"solid": "the solid's formulas ({}), against all faces and solids",
+           "surface": "the analytic surface, against all faces",
+           "carrying faces": "the analytic surface, against the faces carrying it"}
+
+
+def _scope(p: dict) -> str:
+    how = p.get("measures") or {}
+    text = _SCOPES.get(how.get("scope"))
+    return "–" if text is None else _e(text.format(how.get("analytic_method")))
+
+
 def _check_rows(p: dict, unit: str) -> list[tuple[str, str]]:
     """(label, HTML) of the cross-check's figures."""
     exact = " (exact)" if p.get("exact") else " (approximated)" if p.get("exact") is False else ""
@@ -168,6 +180,7 @@ def _check_rows(p: dict, unit: str) -> list[tuple[str, str]]:
         (f"independent max distance ({unit})", _independent(p.get("independent"))),
         ("max normal angle (rad)", _num(p.get("max_normal_angle"), "{:.3e}")),
         ("max curvature error", _num(p.get("max_curvature_error"), "{:.3e}")),
+        ("area and volume from", _scope(p)),
         (f"area analytic / B-rep ({unit}²)", _measure_row(p, "area", unit)),
         (f"volume analytic / B-rep ({unit}³)", _measure_row(p, "volume", unit)),
         ("valid B-rep", _yes_no(p.get("valid"), "yes", "no")),
