@@ -32,11 +32,15 @@ class CheckReport:
     max_curvature_error : float or None
         Relative to the curvature scale (see :mod:`parasurf.check.normals`); None when not computed.
     area_analytic, area_brep : float
-        Area of the analytic surface and of the B-rep faces that carry it.
+        The analytic area and the B-rep's, as ``measures["scope"]`` says (:mod:`parasurf.check.reference`):
+        "solid", the solid's boundary area from its formulas (capped, swept or thickened) against all
+        faces; "surface", the analytic surface against all faces; "carrying faces", the analytic
+        surface against the faces that carry it (a shape given without saying how it was made).
     area_error : float or None
         |area_brep - area_analytic| / area_analytic.
     volume_analytic, volume_brep : float or None
-        None for open surfaces / shapes without a solid.
+        The solid's volume from its formulas (scope "solid"), else the enclosed volume of a closed
+        surface; the B-rep solids'. None for open surfaces / shapes without a solid.
     volume_error : float or None
     valid : bool
         BRepCheck, self-interference, positive volume and finite box.
@@ -63,8 +67,12 @@ class CheckReport:
     distances : ndarray (n_u, n_v)
         Distance of every sample to the B-rep (for deviation maps).
     measures : dict
-        How the B-rep area and volume were obtained ("quadrature" / "gprop" / "gprop-spans") and
-        GProp's own figures beside them (``area_brep_gprop``, ``volume_brep_gprop``).
+        What the area and volume were compared with (``scope``; ``analytic_method``, the formula:
+        "pappus", "divergence", "steiner", "closed form" or "surface"; ``analytic_error``, its
+        estimated relative error, which widens the bounds; ``analytic_parts``, its faces and their
+        areas), how the B-rep's were obtained (``area_method``, ``volume_method``: "quadrature" /
+        "gprop" / "gprop-spans") and GProp's own figures beside them (``area_brep_gprop``,
+        ``volume_brep_gprop``).
     """
 
     samples: tuple
