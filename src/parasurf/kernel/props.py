@@ -226,15 +226,20 @@ def _agrees(divided: _Figures, whole: _Figures, size: float) -> bool:
     bound = DIVISION_AGREEMENT
     if not abs(divided.area - whole.area) <= bound * whole.area:
         return False
-    if whole.volume is not None and not abs(divided.volume - whole.volume) <= bound * abs(whole.volume):
+    if whole.volume is not None and not (divided.volume is not None
+                                         and abs(divided.volume - whole.volume) <= bound * abs(whole.volume)):
         return False
     return bool(np.linalg.norm(divided.centroid - whole.centroid) <= bound * size)
+
+
+def _point(centre: np.ndarray) -> tuple[float, float, float]:
+    return float(centre[0]), float(centre[1]), float(centre[2])
 
 
 def _undivided(whole: _Figures) -> _Spanwise:
     volume_change = None if whole.volume is None else UNDIVIDED_ERROR * abs(whole.volume)
     return _Spanwise(whole.area, UNDIVIDED_ERROR * whole.area, whole.volume, volume_change,
-                     tuple(float(c) for c in whole.centroid), divided=False)
+                     _point(whole.centroid), divided=False)
 
 
 def _spanwise(shape: TopoDS_Shape) -> _Spanwise:
@@ -268,9 +273,8 @@ def _spanwise(shape: TopoDS_Shape) -> _Spanwise:
         raise KernelError("BRepGProp properties", str(exc)) from None
     if not _agrees(fine, whole, size):
         return _undivided(whole)
-    volume_change = None if fine.volume is None else abs(fine.volume - rough.volume)
-    return _Spanwise(fine.area, abs(fine.area - rough.area), fine.volume, volume_change,
-                     tuple(float(c) for c in fine.centroid))
+    volume_change = None if fine.volume is None or rough.volume is None else abs(fine.volume - rough.volume)
+    return _Spanwise(fine.area, abs(fine.area - rough.area), fine.volume, volume_change, _point(fine.centroid))
 
 
 def _plain_area(face, eps: float) -> float:
