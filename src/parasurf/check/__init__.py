@@ -23,7 +23,7 @@ from ..analytic import _validate
 from ..analytic.base import Surface
 from ..kernel import distance as kernel_distance
 from ..tolerances import DEFAULT_TOLERANCES, Tolerances
-from . import measures, project
+from . import coverage, measures, project
 from .bounds import Bounds, bounds
 from .normals import NormalComparison, compare
 from .project import MAX_FALLBACK, OCP_SUBSAMPLE, Feet
@@ -118,7 +118,7 @@ def _report(samples: Samples, limits: Bounds, feet: Feet, normals: NormalCompari
 
 
 def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, *, solid=None,
-                thickness: float | None = None, side: str = "outside",
+                thickness: float | None = None, side: str = "outside", faces=None, min_coverage=None,
                 self_intersection_timeout: float = SELF_INTERSECTION_TIMEOUT,
                 tolerances: Tolerances = DEFAULT_TOLERANCES) -> CheckReport:
     """Cross-check ``surface`` against its B-rep (see the package docstring for every criterion).
@@ -127,7 +127,7 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     ----------
     surface : Surface
         The analytic (reference) surface.
-    shape : build123d Shape, TopoDS_Shape or BrepBuild, optional
+    shape : BrepBuild, build123d Shape, CadQuery Shape or Workplane, TopoDS_Shape or STEP file path, optional
         The B-rep; built with ``parasurf.brep.build(surface)`` when None. A BrepBuild supplies
         ``exact``, its recorded ``tolerance`` and ``face_param`` (projection seeds); a bare
         shape is held to the exact bounds unless ``tolerance`` is given.
@@ -146,6 +146,15 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
         The thickness the B-rep was made with (``brep.build(thickness=...)``).
     side : {"outside", "inside", "both"}
         Which side of the normal the thickness is on.
+    faces : sequence of int or callable, optional
+        The faces to check (:func:`parasurf.check.coverage.select_faces`): indices in the shape's
+        exploration order, or a predicate on build123d Faces; default every face. Each sample is
+        matched to its nearest checked face.
+    min_coverage : float, optional
+        The share of the samples the faces must carry within the distance bound, in (0, 1]
+        (``report.coverage``); below 1 (an edited part) the deviation is judged on the covered
+        samples (:mod:`parasurf.check.coverage`). Default: all of them, the plain verdict (or
+        what a :class:`parasurf.interop.foreign.ForeignShape` asks).
     self_intersection_timeout : float
         Seconds allowed for the Boolean self-interference check.
     tolerances : Tolerances
@@ -166,27 +175,35 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     grid, tolerance, timeout = _arguments(surface, samples, tolerance, self_intersection_timeout, tolerances)
     made = _made(shape, solid, thickness, side)
     target = subject(surface, shape, made)
+    min_coverage = coverage.min_coverage_arg(target.min_coverage if min_coverage is None else min_coverage)
     with clock("analytic"):
         analytic = sample(surface, grid, tolerances)
     limits = bounds(tolerances, analytic.size, target.exact, target.recorded_tolerance, tolerance)
     with clock("projection"):
-        feet = project.bulk(analytic, project.read_faces(target.shape), target.face_param, limits.distance)
+        checked = coverage.select_faces(project.read_faces(target.shape), faces)
+        seeds = None if checked.restricted else target.face_param
+        feet = project.bulk(analytic, checked.faces, seeds, limits.distance)
     with clock("kernel_eval"):
         project.evaluate_feet(feet, analytic)
     with clock("fallback"):
         project.reproject(feet, analytic, tolerances)
         project.measure_failing(feet, analytic, target.shape, limits.distance, tolerances)
         project.subsample(feet, analytic, tolerances)
-        normals = compare(analytic, feet, limits)
+        # a shape the caller brings may have trimmed faces (an edited part), a selection leaves faces out
+        trimmed = coverage.trim(feet, analytic, checked) if target.foreign or checked.restricted else 0
+        cover = coverage.coverage(analytic, feet, limits.distance, min_coverage, checked, trimmed)
+        normals = compare(analytic, feet, limits, cover.mask if cover.judged else None)
     with clock("validity"):
         valid = validity(target.shape, timeout, target.self_intersecting)
     with clock("measures"):
         ref = reference(surface, made, bool(valid.solids))
         areas = measures.areas(ref, analytic, feet)
         volumes = measures.volumes(ref, valid, feet)
-    outcome = verdict(surface, analytic, feet, limits, normals, areas, volumes, valid, ref)
-    return _report(analytic, limits, feet, normals, ref, areas, volumes, valid, outcome, target.kind,
-                   target.notes + ref.notes + check_notes(feet), clock.done())
+    outcome = verdict(surface, analytic, feet, limits, normals, areas, volumes, valid, ref, cover)
+    report = _report(analytic, limits, feet, normals, ref, areas, volumes, valid, outcome, target.kind,
+                     target.notes + ref.notes + check_notes(feet) + coverage.notes(cover, checked), clock.done())
+    report.coverage = cover
+    return report
 
 
 def independent_distances(surface: Surface, shape, grid=(16, 16)):

@@ -26,7 +26,7 @@ from .project import Feet
 from .sample import Samples
 
 __all__ = ["FaceSelection", "select_faces", "Coverage", "coverage", "trim", "min_coverage_arg",
-           "distance_reason"]
+           "distance_reason", "notes"]
 
 
 @dataclass(frozen=True)
@@ -197,3 +197,20 @@ def distance_reason(cover: Coverage, names, samples: Samples, distances: np.ndar
             f"{cover.total - cover.covered} of {cover.total} samples are farther than {cover.bound:.3g} from "
             f"every checked face (farthest {float(np.max(distances)):.3g} at {names[0]}={samples.us[i]:.6g}, "
             f"{names[1]}={samples.vs[j]:.6g})")
+
+
+def notes(cover: Coverage, selection: FaceSelection) -> list[str]:
+    """What the check says of its coverage (appended to the report's notes)."""
+    out = []
+    if selection.restricted:
+        out.append(f"faces {selection.indices} of {selection.total} checked (faces=); the report's face indices "
+                   "count among them")
+    if cover.trimmed:
+        out.append(f"{cover.trimmed} samples measured again against the faces (a foot outside its trimmed face, "
+                   "or found by OCP on the untrimmed surface)")
+    if not cover.complete:
+        judged = (f"judged on the {cover.covered} covered samples (min_coverage {cover.min_coverage:.4g}); area "
+                  "and volume not judged" if cover.judged else "the part is held to all of them")
+        out.append(f"coverage {cover.fraction:.4g}: {cover.total - cover.covered} of {cover.total} samples are "
+                   f"farther than {cover.bound:.3g} from every checked face; {judged}")
+    return out

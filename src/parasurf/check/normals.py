@@ -104,10 +104,16 @@ def _curvature_error(samples: Samples, side: _KernelSide, usable: np.ndarray) ->
     return float(max(np.max(error_h), np.max(error_k)))
 
 
-def compare(samples: Samples, feet: Feet, bounds: Bounds) -> NormalComparison:
-    """Normal angles and curvature errors at the usable samples (``feet`` is left as it is)."""
+def compare(samples: Samples, feet: Feet, bounds: Bounds, covered: np.ndarray | None = None) -> NormalComparison:
+    """Normal angles and curvature errors at the usable samples (``feet`` is left as it is).
+
+    ``covered`` (N,) bool, when given, keeps only those samples (an edited part judged on the
+    samples its faces still carry, :mod:`parasurf.check.coverage`).
+    """
     kernel_defined = np.all(np.isfinite(feet.normals), axis=-1)
     usable = ~samples.degenerate & kernel_defined & ~feet.shape_measured & ~samples.creases
+    if covered is not None:
+        usable &= np.asarray(covered, dtype=bool).ravel()
     side = _KernelSide(np.full(feet.face.size, np.nan), feet.normals.copy(), feet.gaussian.copy(), feet.mean.copy())
     side.angle[usable] = angle(samples.normals[usable], side.normals[usable])
     switched = _switch_edges(samples, feet, side, usable, bounds) if len(feet.faces) > 1 else 0

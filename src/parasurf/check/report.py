@@ -4,6 +4,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -73,6 +74,9 @@ class CheckReport:
         areas), how the B-rep's were obtained (``area_method``, ``volume_method``: "quadrature" /
         "gprop" / "gprop-spans") and GProp's own figures beside them (``area_brep_gprop``,
         ``volume_brep_gprop``).
+    coverage : Coverage or None
+        The share of the samples the checked faces carry within the distance bound, and its map
+        over (u, v) (:class:`parasurf.check.coverage.Coverage`); None when not measured.
     """
 
     samples: tuple
@@ -100,6 +104,7 @@ class CheckReport:
     kind: str = ""
     notes: list = field(default_factory=list)
     measures: dict = field(default_factory=dict)
+    coverage: Any = field(default=None, repr=False)
     us: np.ndarray | None = field(default=None, repr=False)
     vs: np.ndarray | None = field(default=None, repr=False)
     distances: np.ndarray | None = field(default=None, repr=False)
@@ -109,9 +114,12 @@ class CheckReport:
     def to_dict(self, per_sample: bool = False) -> dict:
         """A JSON-safe dict: plain Python numbers, NaN and inf as None, tuples as lists.
 
-        The per-sample arrays (``us``, ``vs``, ``distances``) are left out unless ``per_sample``.
+        The per-sample arrays (``us``, ``vs``, ``distances``, the coverage map) are left out unless
+        ``per_sample``.
         """
         d = {k: v for k, v in asdict(self).items() if per_sample or k not in self._PER_SAMPLE}
+        if not per_sample and d.get("coverage") is not None:
+            del d["coverage"]["mask"]  # the coverage map is per sample too
         return json_safe(d)
 
 

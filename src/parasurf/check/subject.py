@@ -29,6 +29,11 @@ class Subject:
         The build's notes; the check appends its own.
     self_intersecting : bool
         The build says its input self-intersects (``BrepBuild.self_intersecting``).
+    foreign : bool
+        The B-rep is not a parasurf build but one the caller brings (a shape or a STEP file):
+        its faces may be trimmed (:func:`parasurf.check.coverage.trim`).
+    min_coverage : float or None
+        The coverage the B-rep asks to be held to (``ForeignShape.min_coverage``).
     """
 
     shape: Any
@@ -38,6 +43,8 @@ class Subject:
     kind: str = ""
     notes: list = field(default_factory=list)
     self_intersecting: bool = False
+    foreign: bool = False
+    min_coverage: float | None = None
 
 
 def build_options(made) -> dict:
@@ -54,8 +61,19 @@ def build_options(made) -> dict:
     return options
 
 
+def _foreign(shape) -> Subject:
+    """A shape the caller brings: build123d, CadQuery (Shape, Workplane), OCP, or a STEP file path."""
+    from ..interop.foreign import foreign_shape  # interop sits above check (it checks operations): on use
+
+    given = foreign_shape(shape)
+    notes = [] if given.path is None else list(given.notes)
+    return Subject(given.shape, kind=given.kind if given.path is not None else "", notes=notes, foreign=True,
+                   min_coverage=given.min_coverage)
+
+
 def subject(surface, shape, made=None) -> Subject:
-    """The :class:`Subject` of ``shape`` (a BrepBuild, a build123d or OCP shape; built when None,
+    """The :class:`Subject` of ``shape`` (a BrepBuild; a build123d, CadQuery or OCP shape, a CadQuery
+    Workplane or a STEP file path, see :func:`parasurf.interop.foreign.foreign_shape`; built when None,
     as ``made`` says: :class:`~parasurf.check.reference.Made`, default the plain build).
 
     Raises
@@ -69,4 +87,4 @@ def subject(surface, shape, made=None) -> Subject:
         return Subject(topo.to_topods(shape.shape), bool(shape.exact),
                        float(shape.tolerance) if shape.tolerance else None,
                        shape.face_param, str(shape.kind), list(shape.notes or []), bool(shape.self_intersecting))
-    return Subject(topo.to_topods(shape))
+    return _foreign(shape)

@@ -10,7 +10,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..analytic.base import Surface
+from . import coverage
 from .bounds import Bounds
+from .coverage import Coverage
 from .measures import Areas, Volumes
 from .normals import NormalComparison
 from .project import MAX_FALLBACK, Feet
@@ -69,12 +71,23 @@ def _normal_reasons(normals: NormalComparison, bounds: Bounds) -> list[str]:
 
 
 def verdict(surface: Surface, samples: Samples, feet: Feet, bounds: Bounds, normals: NormalComparison,
-            areas: Areas, volumes: Volumes, validity: Validity, reference: Reference) -> Verdict:
-    """Every criterion against its bound."""
+            areas: Areas, volumes: Volumes, validity: Validity, reference: Reference,
+            cover: Coverage | None = None) -> Verdict:
+    """Every criterion against its bound.
+
+    Judged on the covered samples (``cover.judged``, an edited part accepted): the distance line
+    is the coverage's, and area and volume count only when every sample is covered.
+    """
     reasons = list(validity.reasons)
-    distance = _distance_reason(surface, samples, feet.distance, bounds.distance)
+    judged = cover is not None and cover.judged
+    if judged:
+        distance = coverage.distance_reason(cover, surface.param_names, samples, feet.distance)
+    else:
+        distance = _distance_reason(surface, samples, feet.distance, bounds.distance)
     reasons += [distance] if distance is not None else []
-    reasons += _measure_reasons(areas, volumes, bounds, reference) + _normal_reasons(normals, bounds)
+    if not judged or cover.complete:
+        reasons += _measure_reasons(areas, volumes, bounds, reference)
+    reasons += _normal_reasons(normals, bounds)
     return Verdict(bool(validity.valid and not reasons), reasons)
 
 
