@@ -6,8 +6,10 @@ best rule it admits (:func:`face_area`): a curved face that is its whole UV rect
 Gauss-Legendre on its own kernel geometry (knot-aligned, refined to 1e-14,
 :func:`parasurf.kernel.evaluate.face_integrals`); a plane by GProp (exact there: its boundary
 integrals are of lines and arcs); any other face by GProp over small pieces (cut at every knot and
-into pieces of equal area, :func:`_spanwise`), good to about 1e-12. Volumes by the divergence
-theorem over the same faces (:func:`solid_volume`). Every figure carries an error estimate.
+into pieces of equal area, :func:`_spanwise`), good to about 1e-12, and checked against GProp's
+undivided figures (a division that lost a face gives way to them, labelled "gprop-whole"). Volumes
+by the divergence theorem over the same faces (:func:`solid_volume`). Every figure carries an
+error estimate.
 """
 from __future__ import annotations
 
@@ -157,7 +159,12 @@ def _spans(shape: TopoDS_Shape) -> TopoDS_Shape:
 
 
 def _pieces(shape: TopoDS_Shape, max_area: float) -> TopoDS_Shape:
-    """A copy of ``shape`` with every face cut into pieces of at most ``max_area``."""
+    """A copy of ``shape`` with every face cut into pieces of at most ``max_area``.
+
+    ``shape`` is :func:`_spans`' result, whose faces have surfaces of their own already; it is
+    not copied again (a copy of that result made ShapeDivideArea return a negative area for
+    the trimmed lateral face of a mitred build123d cylinder).
+    """
     try:
         div = ShapeUpgrade_ShapeDivideArea(shape)
         div.MaxArea = max_area
@@ -185,7 +192,7 @@ class _Spanwise:
 
     @property
     def method(self) -> str:
-        """"gprop-spans" (GProp over the pieces) or "gprop-whole" (undivided: the division failed its check)."""
+        """Label: "gprop-spans" (GProp over the pieces) or "gprop-whole" (undivided: the division failed)."""
         return "gprop-spans" if self.divided else "gprop-whole"
 
 
