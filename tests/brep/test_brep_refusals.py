@@ -66,10 +66,10 @@ def test_skew_line_is_accepted():
 
 
 def test_solid_true_on_open_surfaces_says_why():
-    with pytest.raises(ValueError, match=r"solid: .*open surface .*neither closed nor starts and ends on the axis"):
-        build(ps.Cylinder(1, 2), solid=True)
-    with pytest.raises(ValueError, match=r"solid: .*angle is less than 2 pi"):
-        build(ps.Revolution(ps.Ellipse(1, 1, t_range=(0, PI)), angle=PI), solid=True)
+    # a cylinder, a cone and a partial revolution are capped with planar faces (issue 8); a profile
+    # off the plane of the axis has no planar meridian region to cap it with
+    with pytest.raises(ValueError, match=r"solid: .*cannot be capped .*not coplanar with the axis"):
+        build(ps.Revolution(ps.Line([-1, 1, -1], [1, 1, 1]), angle=PI), solid=True)
     with pytest.raises(ValueError, match=r"solid: .*BezierSurface patch is an open surface"):
         build(ps.BezierSurface(np.random.default_rng(0).random((3, 3, 3))), solid=True)
     with pytest.raises(ValueError, match=r"solid: .*profile is not closed"):

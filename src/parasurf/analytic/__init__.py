@@ -10,6 +10,7 @@ from .differential import *  # noqa: F401,F403
 from .measure import *  # noqa: F401,F403
 from .splines import *  # noqa: F401,F403
 from .surfaces.coons import *  # noqa: F401,F403
+from .surfaces.loft import *  # noqa: F401,F403
 from .surfaces.mug import *  # noqa: F401,F403
 from .surfaces.patches import *  # noqa: F401,F403
 from .surfaces.quadrics import *  # noqa: F401,F403

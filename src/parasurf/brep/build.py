@@ -60,7 +60,7 @@ from ..errors import KernelError
 from ..kernel import convert, guard, project, topo
 
 # the modules that register their constructions (imported for that)
-from . import make, revolve, surfaces, sweeps  # noqa: F401
+from . import lofts, make, revolve, surfaces, sweeps  # noqa: F401
 from .registry import Request, construct
 
 __all__ = ["BrepBuild", "build", "to_brep"]

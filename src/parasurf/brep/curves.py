@@ -376,6 +376,22 @@ def pieces(curve: Curve) -> list[Piece]:
                          f"transformed one), got {type(curve).__name__}") from None
 
 
+def split(pcs: list[Piece], cuts) -> list[Piece]:
+    """The pieces cut at the analytic parameters ``cuts`` inside them (one kernel curve each, trimmed).
+
+    A cut inside a piece whose parameter map is unknown is left out (that piece stays whole)."""
+    out = []
+    for p in pcs:
+        inside = [float(c) for c in np.asarray(cuts, dtype=np.float64) if p.t0 < c < p.t1]
+        if not inside or p.to_kernel is None:
+            out.append(p)
+            continue
+        ts = [p.t0, *inside, p.t1]
+        us = [p.u0, *(float(p.to_kernel(np.asarray(c))) for c in inside), p.u1]
+        out += [Piece(p.geom, ts[i], ts[i + 1], us[i], us[i + 1], p.to_kernel, p.kind) for i in range(len(ts) - 1)]
+    return out
+
+
 def edges(curve: Curve):
     return [p.edge() for p in pieces(curve)]
 

@@ -1,107 +1,317 @@
-"""B-spline surfaces fitted to an analytic surface, with a verified tolerance.
+"""B-splines fitted to analytic curves and surfaces, refined only where their measured error is.
 
-Used only where the kernel has no exact form that reproduces the analytic
-parametrisation (helical and path sweeps, general sweeps, ruled surfaces between
-curves whose rational parametrisations differ). The fit is a tensor-product
-interpolation at the analytic parameters themselves (scipy ``make_interp_spline`` per
-direction, not-a-knot), so the B-spline's (U, V) *is* the analytic (u, v) and the
-parametric deviation |Q(u, v) - S(u, v)| -- an upper bound of the distance between
-the surfaces -- is measured directly on the samples and the quarter points of every cell
-of the interpolation grid (midpoints only above 257 samples per direction). The grid is
-doubled until that bound is within the tolerance.
+Used only where the kernel has no exact form that reproduces the analytic parametrisation
+(the sweep direction of sweeps, ruled pieces between curves whose rational forms differ,
+offset sheets and offset profiles of thickened parts, surfaces without a builder). Every fit
+interpolates the analytic function at its own parameters (scipy ``make_interp_spline``,
+not-a-knot), so the B-spline's parameter *is* the analytic one and the parametric deviation
+|Q - S| -- an upper bound of the distance between the two -- is measured directly: at the
+quarter points of every interval between nodes, where interpolation errs most, then once more
+at the eighth points before the fit is accepted. Intervals whose error exceeds half the
+tolerance (or whose normal / slope error exceeds half its bound) are bisected, and only those:
+a sweep along a path that bends sharply in one place refines there, not everywhere. Every fit
+records its measured deviations, its node count and the time it took.
 """
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from OCP.Geom import Geom_BSplineSurface
 
+from ..analytic import basis
 from ..errors import KernelError
 from ..kernel import convert, guard
 
-__all__: list[str] = []
+__all__ = ["CurveFit", "Fit", "fit_curves", "fit_grid", "fit_patch", "MARGIN"]
+
+#: a fit aims at this fraction of its tolerance, so that points between the measured ones stay within it
+MARGIN = 0.5
+#: the first check points (where cubic interpolation errs most) and the final, staggered ones
+_CHECK = (0.25, 0.5, 0.75)
+_VERIFY = (0.125, 0.375, 0.625, 0.875)
 
 
+def _interp(x: np.ndarray, y: np.ndarray, k: int, axis: int):
+    """(full knots, coefficients with the interpolated axis first, degree) of the interpolant of y(x)."""
+    from scipy.interpolate import make_interp_spline  # only a build that fits needs scipy
+    k = min(k, len(x) - 1)
+    s = make_interp_spline(x, y, k=k, axis=axis)
+    return np.asarray(s.t), np.asarray(s.c), k
+
+
+def _design(x: np.ndarray, knots: np.ndarray, k: int, nder: int = 0) -> np.ndarray:
+    """Basis matrices (nder + 1, len(x), n) of the spline space at x (clipped into its domain)."""
+    n = len(knots) - k - 1
+    x = np.clip(np.asarray(x, dtype=np.float64), knots[k], knots[n])
+    return basis.dense_basis(knots, k, n, x, nder)
+
+
+def _between(x: np.ndarray, fractions) -> np.ndarray:
+    """Points at ``fractions`` of every interval of the sorted nodes x, (len(x) - 1, len(fractions))."""
+    return x[:-1, None] + np.diff(x)[:, None] * np.asarray(fractions)[None, :]
+
+
+def _bisect(x: np.ndarray, bad: np.ndarray) -> np.ndarray:
+    """The nodes x with the midpoint of every interval flagged in ``bad`` (len(x) - 1,) added."""
+    return np.sort(np.concatenate([x, 0.5 * (x[:-1] + x[1:])[bad]]))
+
+
+# -- curves (a family of them, sharing one knot vector) --------------------------------------
+@dataclass(frozen=True)
+class CurveFit:
+    """Interpolating B-splines of a family of curves, one knot vector for all.
+
+    Attributes
+    ----------
+    knots : (n + degree + 1,) ndarray
+        Full knot vector in the analytic parameter.
+    coefficients : (n, ...) ndarray
+        Control points, the fitted family's shape after the first axis.
+    degree : int
+    deviation : float
+        Largest measured |f(x) - S(x)| between the nodes (absolute).
+    slope_deviation : float
+        Largest measured |f'(x) - S'(x)|, when the slopes were given (else 0).
+    nodes : int
+    seconds : float
+        Time the fit took.
+    """
+
+    knots: np.ndarray
+    coefficients: np.ndarray
+    degree: int
+    deviation: float
+    slope_deviation: float
+    nodes: int
+    seconds: float
+
+    def evaluate(self, x, nder: int = 0) -> np.ndarray:
+        """S^(nder)(x), (len(x), ...)."""
+        m = _design(x, self.knots, self.degree, nder)[nder]
+        return np.tensordot(m, self.coefficients, axes=(1, 0))
+
+
+def _curve_errors(f, x, knots, coef, k, fractions, with_slopes):
+    """Per-interval (value error, slope error) of the interpolant at ``fractions`` of each interval."""
+    xc = _between(x, fractions)
+    values, slopes = f(xc.ravel())
+    m = _design(xc.ravel(), knots, k, 1 if with_slopes else 0)
+
+    def worst(a, b):
+        d = np.linalg.norm(a - b, axis=-1).reshape((len(xc.ravel()), -1)).max(axis=1)
+        return d.reshape(xc.shape).max(axis=1)
+    err = worst(values, np.tensordot(m[0], coef, axes=(1, 0)))
+    serr = worst(slopes, np.tensordot(m[1], coef, axes=(1, 0))) if with_slopes else np.zeros_like(err)
+    return err, serr
+
+
+def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: float | None = None,
+               degree: int = 3, start: int = 9, max_nodes: int = 4097) -> CurveFit:
+    """Interpolating B-splines of the curves ``f`` over [lo, hi], within ``tol`` (and ``slope_tol``).
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x)`` for parameters x (m,) returns ``(values, slopes)``: values (m, ..., 3), the
+        family of points at x, and their x-derivatives of the same shape (or None).
+    lo, hi : float
+        A smooth span of the parameter (no kinks inside).
+    tol : float
+        Bound on |f - S| (absolute); the fit aims at ``MARGIN`` of it.
+    slope_tol : float, optional
+        Bound on |f' - S'|; needs the slopes.
+    degree : int
+        1 where f is linear in x (two nodes are exact), else 3.
+
+    Returns
+    -------
+    CurveFit
+
+    Raises
+    ------
+    KernelError
+        ``max_nodes`` reached before the error was within the bounds.
+    """
+    clock = time.perf_counter()
+    x = np.linspace(lo, hi, 2 if degree == 1 else start)
+    with_slopes = slope_tol is not None
+    verified = False
+    while True:
+        values, _ = f(x)
+        knots, coef, k = _interp(x, values, degree, 0)
+        err, serr = _curve_errors(f, x, knots, coef, k, _VERIFY if verified else _CHECK, with_slopes)
+        bad = err > MARGIN * tol
+        if with_slopes:
+            bad |= serr > MARGIN * slope_tol
+        if not bad.any():
+            if verified:
+                break
+            verified = True
+            continue
+        verified = False
+        if len(x) >= max_nodes or degree == 1:
+            raise KernelError("fit_curves", f"could not fit within {tol:.3g} (deviation {err.max():.3g} "
+                                            f"at {len(x)} nodes)")
+        x = _bisect(x, bad)
+    final, fslope = _curve_errors(f, x, knots, coef, k, _CHECK, with_slopes)
+    return CurveFit(knots, coef, k, float(max(err.max(), final.max())), float(max(serr.max(), fslope.max())),
+                    len(x), time.perf_counter() - clock)
+
+
+# -- surfaces ----------------------------------------------------------------------------------
 @dataclass
 class Fit:
-    """A fitted B-spline surface, its measured parametric deviation and the samples per direction."""
+    """A fitted B-spline surface, its measured deviations, the nodes per direction and its time.
+
+    ``geom`` is the ``Geom_BSplineSurface`` (U, V = the analytic u, v); ``angle`` is the largest
+    measured angle between its normal and the analytic one (radians; 0 when not measured).
+    """
 
     geom: object
     deviation: float
     samples: tuple[int, int]
+    angle: float = 0.0
+    seconds: float = 0.0
 
 
-def _interp(x, y, k, axis):
-    from scipy.interpolate import make_interp_spline  # only a build that fits needs scipy
-    if len(x) <= k:
-        k = len(x) - 1
-    s = make_interp_spline(x, y, k=k, axis=axis)
-    return s.t, np.asarray(s.c), k  # scipy keeps the interpolated axis first in c
+@dataclass(frozen=True)
+class _Grid:
+    """The current nodes and check points of a 2-D fit, and the interpolant on them."""
+
+    us: np.ndarray
+    vs: np.ndarray
+    tu: np.ndarray
+    tv: np.ndarray
+    ku: int
+    kv: int
+    coef: np.ndarray
+
+    @classmethod
+    def interpolate(cls, points, us, vs, degree_u, degree_v):
+        tu, c1, ku = _interp(us, points(us, vs), degree_u, 0)
+        tv, c2, kv = _interp(vs, c1, degree_v, 1)
+        return cls(us, vs, tu, tv, ku, kv, np.swapaxes(c2, 0, 1))  # c2 has the v axis first
+
+    def values(self, um, vm, nder: int = 0):
+        bu, bv = _design(um, self.tu, self.ku, nder), _design(vm, self.tv, self.kv, nder)
+
+        def tensor(mu, mv):  # sum_ij mu_ai mv_bj c_ij, contracted one direction at a time
+            return np.tensordot(np.tensordot(mu, self.coef, axes=(1, 0)), mv, axes=(1, 1)).swapaxes(1, 2)
+        s = tensor(bu[0], bv[0])
+        if not nder:
+            return s, None
+        n = np.cross(tensor(bu[1], bv[0]), tensor(bu[0], bv[1]))
+        return s, n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-300)
+
+    def geom(self):
+        uk, um = convert.knots_and_mults(self.tu)
+        vk, vm = convert.knots_and_mults(self.tv)
+        with guard.kernel("Geom_BSplineSurface"):
+            return Geom_BSplineSurface(convert.array2_pnt(self.coef), convert.array1_real(uk), convert.array1_real(vk),
+                                       convert.array1_int(um), convert.array1_int(vm), self.ku, self.kv)
 
 
-def _design(x, t, k):
-    from scipy.interpolate import BSpline
-    return BSpline.design_matrix(np.clip(x, t[k], t[-k - 1]), t, k).toarray()
+def _marks(err: np.ndarray, um, vm, grid: _Grid, bound: float):
+    """Which u and v intervals to bisect: where the error between u nodes (on the v node lines)
+    or between v nodes exceeds ``bound``; a cell bad in neither line set bisects both."""
+    on_u, on_v = np.isin(um, grid.us), np.isin(vm, grid.vs)
+    iu = np.clip(np.searchsorted(grid.us, um, side="right") - 1, 0, len(grid.us) - 2)
+    iv = np.clip(np.searchsorted(grid.vs, vm, side="right") - 1, 0, len(grid.vs) - 2)
+    mark_u = np.zeros(len(grid.us) - 1, bool)
+    mark_v = np.zeros(len(grid.vs) - 1, bool)
+    np.logical_or.at(mark_u, iu[~on_u], (err[~on_u][:, on_v] > bound).any(axis=1))
+    np.logical_or.at(mark_v, iv[~on_v], (err[on_u][:, ~on_v] > bound).any(axis=0))
+    rows, cols = np.nonzero(err > bound)
+    lone = ~mark_u[iu[rows]] & ~mark_v[iv[cols]]
+    mark_u[iu[rows[lone]]] = True
+    mark_v[iv[cols[lone]]] = True
+    return mark_u, mark_v
 
 
-def _check_points(x):
-    """The samples and three interior points per interval (quarters; only the midpoint for very
-    fine grids, to bound the work), where the interpolation error is largest."""
-    fr = (0.25, 0.5, 0.75) if len(x) <= 257 else (0.5,)
-    h = np.diff(x)
-    return np.sort(np.concatenate([x] + [x[:-1] + f * h for f in fr]))
+def _surface_errors(points, normals, grid: _Grid, fractions):
+    """(check u, check v, distance errors, normal angles or None) at the nodes and ``fractions``."""
+    um = np.unique(np.r_[grid.us, _between(grid.us, fractions).ravel()])
+    vm = np.unique(np.r_[grid.vs, _between(grid.vs, fractions).ravel()])
+    s, n_fit = grid.values(um, vm, 1 if normals is not None else 0)
+    err = np.linalg.norm(points(um, vm) - s, axis=-1)
+    if normals is None:
+        return um, vm, err, None
+    n = normals(um, vm)
+    angle = np.arctan2(np.linalg.norm(np.cross(n, n_fit), axis=-1), np.einsum("...i,...i->...", n, n_fit))
+    return um, vm, err, np.nan_to_num(angle, nan=0.0)
 
 
-def fit_patch(surface, u_range, v_range, *, degree_u: int, degree_v: int, tol: float,
-              start=(9, 9), max_samples: int = 1025) -> Fit:
-    """Interpolating B-spline of ``surface`` over ``u_range x v_range`` within ``tol``.
+def fit_grid(points: Callable, u_range, v_range, *, degree_u: int, degree_v: int, tol: float,
+             normals: Callable | None = None, angle_tol: float | None = None, start=(9, 9),
+             max_samples: int = 1025) -> Fit:
+    """Interpolating B-spline surface of ``points(us, vs) -> (nu, nv, 3)`` over the rectangle within ``tol``.
 
     Parameters
     ----------
-    surface : parasurf Surface
+    points : callable
+        The analytic points on a tensor grid of parameters (1-D arrays).
     u_range, v_range : (float, float)
-        Sub-rectangle of the surface's domain (a smooth patch: no kinks inside).
+        A smooth patch of the domain (no kinks inside).
     degree_u, degree_v : int
-        1 where the surface is linear in that parameter (then 2 samples are exact), else 3.
+        1 where the surface is linear in that parameter (two nodes are exact), else 3.
     tol : float
-        Bound on the parametric deviation, absolute.
+        Bound on the parametric deviation (absolute); the fit aims at ``MARGIN`` of it.
+    normals, angle_tol : callable and float, optional
+        ``normals(us, vs) -> (nu, nv, 3)`` unit normals, and the bound (radians) on the angle
+        between them and the fitted surface's (undefined normals, NaN, are skipped).
     """
-    nu = 2 if degree_u == 1 else start[0]
-    nv = 2 if degree_v == 1 else start[1]
+    clock = time.perf_counter()
+    us = np.linspace(*u_range, 2 if degree_u == 1 else start[0])
+    vs = np.linspace(*v_range, 2 if degree_v == 1 else start[1])
+    verified = False
     while True:
-        us = np.linspace(u_range[0], u_range[1], nu)
-        vs = np.linspace(v_range[0], v_range[1], nv)
-        q = surface.grid(us, vs)
-        tu, c1, ku = _interp(us, q, degree_u, 0)
-        tv, c2, kv = _interp(vs, c1, degree_v, 1)
-        coef = np.swapaxes(c2, 0, 1)  # c2 has the v axis first; back to (u, v, 3)
-        um, vm = _check_points(us), _check_points(vs)
-        bu, bv = _design(um, tu, ku), _design(vm, tv, kv)
-        s = np.einsum("ai,bj,ijk->abk", bu, bv, coef)
-        err = np.linalg.norm(surface.grid(um, vm) - s, axis=-1)
-        dev = float(np.max(err))
-        if dev <= tol:
-            break
-        # the error between u samples along the v sample lines, and vice versa, says which
-        # direction is under-resolved (interpolation is exact at the samples themselves)
-        dev_u = float(np.max(err[:, np.isin(vm, vs)]))
-        dev_v = float(np.max(err[np.isin(um, us), :]))
-        grow_u = degree_u != 1 and nu < max_samples and (dev_u > 0.5 * tol or dev_u >= dev_v)
-        grow_v = degree_v != 1 and nv < max_samples and (dev_v > 0.5 * tol or dev_v >= dev_u)
-        if not (grow_u or grow_v):
-            grow_u = degree_u != 1 and nu < max_samples
-            grow_v = degree_v != 1 and nv < max_samples
-        if not (grow_u or grow_v):
-            raise KernelError("fit_patch", f"could not fit within {tol:.3g} (deviation {dev:.3g} at "
-                                           f"{nu} x {nv} samples)")
-        if grow_u:
-            nu = 2 * nu - 1
-        if grow_v:
-            nv = 2 * nv - 1
-    uk, um_ = convert.knots_and_mults(tu)
-    vk, vm_ = convert.knots_and_mults(tv)
-    with guard.kernel("Geom_BSplineSurface"):
-        g = Geom_BSplineSurface(convert.array2_pnt(coef), convert.array1_real(uk), convert.array1_real(vk),
-                                convert.array1_int(um_), convert.array1_int(vm_), ku, kv)
-    return Fit(g, dev, (nu, nv))
+        grid = _Grid.interpolate(points, us, vs, degree_u, degree_v)
+        um, vm, err, angle = _surface_errors(points, normals if angle_tol else None, grid,
+                                             _VERIFY if verified else _CHECK)
+        mark_u, mark_v = _marks(err, um, vm, grid, MARGIN * tol)
+        if angle is not None:
+            au, av = _marks(angle, um, vm, grid, MARGIN * angle_tol)
+            mark_u, mark_v = mark_u | au, mark_v | av
+        mark_u &= degree_u != 1
+        mark_v &= degree_v != 1
+        if not (mark_u.any() or mark_v.any()):
+            if verified:
+                break
+            verified = True
+            continue
+        verified = False
+        if len(us) + mark_u.sum() > max_samples or len(vs) + mark_v.sum() > max_samples:
+            raise KernelError("fit_patch", f"could not fit within {tol:.3g} (deviation {err.max():.3g} at "
+                                           f"{len(us)} x {len(vs)} samples)")
+        us, vs = _bisect(us, mark_u), _bisect(vs, mark_v)
+    _, _, first, first_angle = _surface_errors(points, normals if angle_tol else None, grid, _CHECK)
+    worst_angle = 0.0 if angle is None else float(max(angle.max(), first_angle.max()))
+    return Fit(grid.geom(), float(max(err.max(), first.max())), (len(us), len(vs)), worst_angle,
+               time.perf_counter() - clock)
+
+
+def surface_points(surface) -> Callable:
+    """``points(us, vs)`` of an analytic surface (its tensor grid)."""
+    return surface.grid
+
+
+def surface_normals(surface) -> Callable:
+    """``normals(us, vs)``: unit normals Q_u x Q_v (Eq. 6-13) of an analytic surface on a tensor grid."""
+    def normals(us, vs):
+        d = surface.grid_derivatives(us, vs)
+        n = np.cross(d.Qu, d.Qv)
+        norm = np.linalg.norm(n, axis=-1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(norm > 0, n / np.where(norm > 0, norm, 1.0), np.nan)
+    return normals
+
+
+def fit_patch(surface, u_range, v_range, *, degree_u: int, degree_v: int, tol: float,
+              angle_tol: float | None = None, start=(9, 9), max_samples: int = 1025) -> Fit:
+    """:func:`fit_grid` of an analytic surface over ``u_range x v_range`` (its own points and normals)."""
+    return fit_grid(surface_points(surface), u_range, v_range, degree_u=degree_u, degree_v=degree_v, tol=tol,
+                    normals=surface_normals(surface) if angle_tol else None, angle_tol=angle_tol, start=start,
+                    max_samples=max_samples)

@@ -18,9 +18,13 @@ import numpy as np
 
 from ..analytic.base import Surface
 from ..tolerances import DEFAULT_TOLERANCES
-from . import fit, make
+from . import fit, make, sheet
 
-__all__ = ["Built", "Request", "construct", "construction", "closes", "identity_param"]
+__all__ = ["Built", "Request", "construct", "construction", "closes", "identity_param", "VOLUME_FIT"]
+
+#: relative volume accuracy the fits of closed solids and walls aim at (half the 1e-7 the
+#: thickened solids are held to against Steiner's formula)
+VOLUME_FIT = 5e-8
 
 
 @dataclass
@@ -29,7 +33,9 @@ class Built:
 
     ``self_intersecting`` says the input is known to self-intersect (built as requested), so
     the analyser's verdict "invalid" is expected; ``geom`` and ``vbreaks`` are the surface and
-    face splits of a ruled loft, kept for capping it.
+    face splits of a ruled loft, kept for capping it; ``patches`` the faces as
+    :class:`~.sheet.Patch` (kernel parameters = analytic ones) when the builder knows them,
+    which a thickening reuses as the sheet itself; ``fit_seconds`` the time spent fitting.
     """
 
     shape: Any
@@ -41,6 +47,8 @@ class Built:
     self_intersecting: bool = False
     geom: Any = None
     vbreaks: Any = None
+    patches: list | None = None
+    fit_seconds: float = 0.0
 
 
 @dataclass
@@ -73,6 +81,19 @@ class Request:
         if self.given_tolerance is not None:
             return self.given_tolerance
         return DEFAULT_TOLERANCES.approximation * self.size
+
+    def solid_tolerance(self, scale: float) -> float:
+        """The fitting tolerance of a solid with volume / boundary area = ``scale`` (r / 2 for a
+        round bar of radius r, t / 2 for a wall of thickness t): a boundary within e moves the
+        volume by at most area x e, so e = VOLUME_FIT x scale keeps the volume good to
+        VOLUME_FIT relative. Never looser than the tolerance asked."""
+        return min(self.tolerance, VOLUME_FIT * abs(scale))
+
+    def angle_bound(self, tolerance: float) -> float:
+        """The normal-angle bound (radians) the cross-check holds a build fitted to ``tolerance`` to
+        (:mod:`parasurf.check.bounds`); fits measure their normals against it."""
+        t = DEFAULT_TOLERANCES
+        return max(t.angle, t.angle_per_tolerance * tolerance / max(self.size, 1e-300))
 
 
 def identity_param(u, v):
@@ -118,10 +139,15 @@ def construct(surface, request: Request) -> Built:
     """The B-rep of ``surface``; the fallback fits a bicubic B-spline to a surface without a builder."""
     make_solid(surface, request)
     tol = request.tolerance
-    fitted = fit.fit_patch(surface, *surface.domain, degree_u=3, degree_v=3, tol=tol)
+    fitted = fit.fit_patch(surface, *surface.domain, degree_u=3, degree_v=3, tol=tol,
+                           angle_tol=request.angle_bound(tol))
+    (u0, u1), (v0, v1) = surface.domain
     return Built(make.face_from_surface(fitted.geom, 1e-7), False, float(tol), "fitted", identity_param,
                  [f"no exact kernel form for {type(surface).__name__}: B-spline interpolation at "
-                  f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation {fitted.deviation:.3g}"])
+                  f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation {fitted.deviation:.3g}, "
+                  f"{fitted.seconds:.2f} s"],
+                 patches=[sheet.Patch((u0, u1), (v0, v1), fitted.geom, exact=False, deviation=fitted.deviation)],
+                 fit_seconds=fitted.seconds)
 
 
 def construction(cls: type):

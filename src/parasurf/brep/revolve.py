@@ -32,10 +32,15 @@ Let w(t) = P(t) - a0, a(t) = w . n the axial position and r(t) = |w - a n| the r
 * A profile lying on the axis is refused (the revolution has no area).
 
 Solids: a full-turn revolution of a profile coplanar with the axis that is closed, or
-starts and ends on the axis, encloses a volume; the planar face bounded by the profile
-(and the axis segment between its ends) is revolved into a Solid. A closed smooth
-profile (a full ellipse) is revolved as two half arcs, so that no face closes on itself in
-both directions (such faces do not survive a STEP round trip).
+starts and ends on the axis, encloses a volume ("auto" builds it); the planar face bounded by
+the profile (and the axis segment between its ends) is revolved into a Solid. With
+``solid=True`` any coplanar profile that does not cross the axis is capped, through any
+angle: an open profile is closed by the radial segments from its ends to the axis and the
+axis between them (the meridian region of ``analytic.solids``, whose revolution gives the
+end discs of a cylinder or a cone), and a partial turn gets its two planar meridian caps.
+A closed smooth profile (a full ellipse) is revolved as two half arcs, so that no face
+closes on itself in both directions (such faces do not survive a STEP round trip). A
+profile is cut where its tangent jumps (a spline's C0 knots): one face per smooth piece.
 
 The meridian samples: 65 per smooth span (at least 9; more spans share 8 x 65), strictly
 inside the spans for derivatives, plus the span ends.
@@ -50,7 +55,7 @@ from OCP.Geom import Geom_SurfaceOfRevolution
 from ..analytic.surfaces.revolution import Revolution
 from ..errors import KernelError
 from ..kernel import convert, guard, topo
-from . import curves, make
+from . import curves, make, profiles
 from .registry import Built, Request, construct
 
 __all__: list[str] = []
@@ -168,8 +173,29 @@ class Analysis:
             self.fold = float(t_int[np.flatnonzero(rev)[0]])
 
     @property
+    def closes(self) -> bool:
+        """The revolution itself encloses a volume (what ``solid="auto"`` builds)."""
+        return self.full_turn and self.can_solid and (self.closed or self.ends_on_axis)
+
+    @property
     def can_solid(self) -> bool:
-        return self.full_turn and self.coplanar and not self.crosses and (self.closed or self.ends_on_axis)
+        """Planar caps can close it (what ``solid=True`` builds): a coplanar profile off the axis."""
+        return self.coplanar and not self.crosses
+
+    def closing(self, ends: np.ndarray) -> list:
+        """The points (k, 3) from the profile's end back to its start along the radial segments and
+        the axis (the meridian region's boundary), consecutive duplicates dropped; two radial
+        segments at one axial position overlap, so the end and the start are then joined directly."""
+        feet = self.a0 + ((ends - self.a0) @ self.n)[:, None] * self.n
+        if np.linalg.norm(feet[1] - feet[0]) <= self.eps:
+            path = [ends[1], ends[0]]
+        else:
+            path = [ends[1], feet[1], feet[0], ends[0]]
+        out = [path[0]]
+        for q in path[1:]:
+            if np.linalg.norm(q - out[-1]) > self.eps:
+                out.append(q)
+        return out
 
 
 def check(surface, solid, notes: list[str]) -> Analysis:
@@ -198,12 +224,9 @@ def check(surface, solid, notes: list[str]) -> Analysis:
                          f"circle of rotation at t = {an.fold:.6g} (its meridian stalls or turns back), so the "
                          "revolution is degenerate (it folds over itself)")
     if solid is True and not an.can_solid:
-        why = ("the revolution angle is less than 2 pi" if not an.full_turn else
-               "the profile is not coplanar with the axis" if not an.coplanar else
-               "the profile crosses the axis" if an.crosses else
-               "the profile is neither closed nor starts and ends on the axis")
-        raise ValueError(f"solid: a Solid was requested but this {name} is an open surface ({why}); "
-                         "use thickness= to thicken it instead")
+        why = "the profile is not coplanar with the axis" if not an.coplanar else "the profile crosses the axis"
+        raise ValueError(f"solid: a Solid was requested but this {name} cannot be capped with planar faces "
+                         f"({why}); use thickness= to thicken it instead")
     return an
 
 
@@ -220,9 +243,9 @@ def _profile_edges(surface, an: Analysis, pcs: list, make_solid: bool):
     if make_solid:
         if not an.closed:
             lo, hi = surface.profile.domain
-            ends = surface.profile.evaluate(np.array([lo, hi]))
-            # the closing segment lies on the axis: its revolution is degenerate and contributes no face
-            edges.append(curves.line_piece(ends[1], ends[0], 0.0, 1.0).edge())
+            path = an.closing(surface.profile.evaluate(np.array([lo, hi])))
+            # segments on the axis revolve to nothing; radial ones to the end discs (or sectors)
+            edges += [curves.line_piece(a, b, 0.0, 1.0).edge() for a, b in zip(path[:-1], path[1:])]
         return make.planar_face(make.wire(edges))
     return edges[0] if len(edges) == 1 else make.wire(edges)
 
@@ -247,9 +270,9 @@ def _curve_face_param(shape, pcs: list):
 def build(surface: Revolution, request: Request) -> Built:
     """BRepPrimAPI_MakeRevol of the exact profile edges, after the refusal rule (module docstring)."""
     an = check(surface, request.solid, request.notes)
-    make_solid = an.can_solid and request.solid is not False
+    make_solid = an.closes if request.solid == "auto" else (request.solid is True)
     kind = _KINDS.get(type(surface).__name__, "revolution")
-    pcs = curves.pieces(surface.profile)
+    pcs = curves.split(curves.pieces(surface.profile), profiles.c1_breaks(surface.profile))
     axis = convert.ax1(an.a0, an.n)
     angle = float(surface.angle)
     if an.crosses:
@@ -264,7 +287,15 @@ def build(surface: Revolution, request: Request) -> Built:
             raise KernelError("BRepPrimAPI_MakeRevol", "revolving the closed profile gave no solid")
         shape = sol
     face_param = _elementary_face_param(surface, shape, an.size) or _curve_face_param(shape, pcs)
-    return Built(shape, True, 0.0, kind, face_param)
+    return Built(shape, True, 0.0, kind, face_param, _cap_notes(an) if make_solid else [])
+
+
+def _cap_notes(an: Analysis) -> list[str]:
+    """What closes a capped revolution that does not close by itself."""
+    caps = [] if an.full_turn else ["the planar meridian caps at phi = 0 and phi = angle"]
+    if not (an.closed or an.ends_on_axis):
+        caps.append("the end discs swept by the radial segments to the axis")
+    return [f"capped into a solid with {' and '.join(caps)}"] if caps else []
 
 
 def _elementary_face_param(surface, shape, size):

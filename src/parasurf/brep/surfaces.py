@@ -16,35 +16,11 @@ from ..analytic.surfaces import coons, patches, quadrics
 from ..analytic.surfaces import ruled as ruled_surfaces
 from ..errors import KernelError
 from ..kernel import convert, guard, topo
-from . import curves, fit, make, sweeps
+from . import curves, fit, lofts, make, sheet, sweeps
 from .registry import Built, Request, closes, construction, identity_param
+from .sheet import compatible
 
 __all__: list[str] = []
-
-
-def c0_breaks(g, closed: bool) -> np.ndarray:
-    """V-parameters at which to split a ruled B-spline into faces: its C0 knots (polygon vertices)
-    and, for a smooth closed section, the middle -- a single face closing on itself has two
-    coincident boundary edges, which the Boolean checks read as self-interference."""
-    v0, v1 = g.Bounds()[2], g.Bounds()[3]
-    deg = g.VDegree()
-    inner = [g.VKnot(i) for i in range(2, g.NbVKnots()) if g.VMultiplicity(i) >= deg]
-    if not inner and closed:
-        inner = [0.5 * (v0 + v1)]
-    return np.r_[v0, inner, v1]
-
-
-def split_faces(g, vb, size):
-    """Faces of the surface ``g`` over consecutive V ranges ``vb``, sewn into a shell (or one face)."""
-    u0, u1 = g.Bounds()[0], g.Bounds()[1]
-    faces = []
-    with guard.kernel("BRepBuilderAPI_MakeFace (span)"):
-        for a, b in zip(vb[:-1], vb[1:]):
-            faces.append(guard.done(BRepBuilderAPI_MakeFace(g, u0, u1, float(a), float(b), 1e-7),
-                                    "BRepBuilderAPI_MakeFace (span)"))
-    if len(faces) == 1:
-        return faces[0]
-    return make.sew(faces, 1e-7 * size)
 
 
 def _check_net_not_degenerate(name, net):
@@ -59,7 +35,8 @@ def bezier_surface(net, kind="bezier-surface") -> Built:
     _check_net_not_degenerate("net", net)
     with guard.kernel("Geom_BezierSurface"):
         g = Geom_BezierSurface(convert.array2_pnt(net))
-    return Built(make.face_from_surface(g, 1e-7), True, 0.0, kind, identity_param)
+    return Built(make.face_from_surface(g, 1e-7), True, 0.0, kind, identity_param,
+                 patches=[sheet.Patch((0.0, 1.0), (0.0, 1.0), g)])
 
 
 @construction(patches.BezierSurface)
@@ -90,7 +67,8 @@ def bspline_surface(s, request: Request, make_solid: bool) -> Built:
     (u0, u1), (v0, v1) = s.domain
     with guard.kernel("BRepBuilderAPI_MakeFace"):
         f = guard.done(BRepBuilderAPI_MakeFace(g, u0, u1, v0, v1, 1e-7), "BRepBuilderAPI_MakeFace")
-    return Built(f, True, 0.0, "bspline-surface" if w is None else "nurbs-surface", identity_param)
+    return Built(f, True, 0.0, "bspline-surface" if w is None else "nurbs-surface", identity_param,
+                 patches=[sheet.Patch((u0, u1), (v0, v1), g)])
 
 
 @construction(ruled_surfaces.Bilinear)
@@ -121,92 +99,14 @@ def _read_curve(c: Geom_BSplineCurve):
     return poles, w, np.array(knots), np.array(mults), c.Degree()
 
 
-def compatible(splines: list) -> list:
-    """Bring B-spline curves on [0, 1] to one degree and one knot vector (exact: degree
-    elevation and knot insertion do not change a curve)."""
-    with guard.kernel("Geom_BSplineCurve compatibility"):
-        deg = max(c.Degree() for c in splines)
-        for c in splines:
-            if c.Degree() < deg:
-                c.IncreaseDegree(deg)
-        union: dict[float, int] = {}
-        for c in splines:
-            for i in range(1, c.NbKnots() + 1):
-                k = round(c.Knot(i), 14)
-                union[k] = max(union.get(k, 0), c.Multiplicity(i))
-        for c in splines:
-            for k, m in union.items():
-                c.InsertKnot(k, m, 1e-12, False)
-    return splines
-
-
-def ruled_exact(c0, c1) -> tuple | None:
-    """Exact ruled B-spline (degree 1 across) when both curves have a B-spline form whose kernel
-    parameter maps the same way onto their own parameter, with equal weights; else None.
-
-    Returns (net, weights, knots_u, knots_w, degree_u, degree_w, kernel_is_own_parameter).
-    """
-    r0, r1 = curves.rational_spline(c0), curves.rational_spline(c1)
-    if r0 is None or r1 is None or r0[1] != r1[1]:
-        return None
-    s0, s1 = r0[0], r1[0]
-    g0, g1 = compatible([_bs_curve(s0), _bs_curve(s1)])
-    p0, w0, k, m, d = _read_curve(g0)
-    p1, w1, _, _, _ = _read_curve(g1)
-    rational = (s0.weights is not None) or (s1.weights is not None)
-    if rational and not np.allclose(w0, w1, rtol=1e-14, atol=0):
-        # (1 - u) c0 + u c1 with different weight functions is not a NURBS with these rows
-        return None
-    net = np.stack([p0, p1])
-    flat_w = np.repeat(k, m)
-    weights = np.stack([w0, w1]) if rational else None
-    return net, weights, np.array([0.0, 0.0, 1.0, 1.0]), flat_w, 1, d, r0[1] == ("own",)
-
-
-def ruled(s, tol: float, size: float) -> Built:
-    """The ruled surface between s.c0 and s.c1: exact where they have compatible rational forms
-    (:func:`ruled_exact`), else a B-spline fitted within ``tol``; split at the sections' C0 knots."""
-    c0, c1 = s.c0, s.c1
-    sample_w = np.linspace(0.0, 1.0, 65)
-    a = c0.evaluate(c0.domain[0] + sample_w * (c0.domain[1] - c0.domain[0]))
-    b = c1.evaluate(c1.domain[0] + sample_w * (c1.domain[1] - c1.domain[0]))
+def _check_rulings(s, size: float) -> None:
+    """Refuse two coincident curves (every ruling has zero length), before the kernel."""
+    w = np.linspace(0.0, 1.0, 65)
+    a = s.c0.evaluate(s.c0.domain[0] + w * (s.c0.domain[1] - s.c0.domain[0]))
+    b = s.c1.evaluate(s.c1.domain[0] + w * (s.c1.domain[1] - s.c1.domain[0]))
     if np.max(np.linalg.norm(a - b, axis=1)) <= 1e-12 * size:
         raise ValueError("c0, c1: the two curves of the ruled surface coincide (every ruling has zero length); "
                          "the surface has no area")
-    closed = bool(np.linalg.norm(a[0] - a[-1]) <= 1e-9 * size and np.linalg.norm(b[0] - b[-1]) <= 1e-9 * size)
-    ex = ruled_exact(c0, c1)
-    if ex is not None:
-        net, w, ku, kw, du, dw, own = ex
-        g = bspline_geom(net, w, ku, kw, du, dw)
-        vb = c0_breaks(g, closed)
-        return Built(split_faces(g, vb, size), True, 0.0, "ruled", identity_param if own else None,
-                     geom=g, vbreaks=vb)
-    fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), degree_u=1, degree_v=3, tol=tol)
-    vb = c0_breaks(fitted.geom, closed)
-    return Built(split_faces(fitted.geom, vb, size), False, float(tol), "ruled-fitted", identity_param,
-                 [f"ruled surface between curves without a common rational form: B-spline fitted at "
-                  f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation {fitted.deviation:.3g} "
-                  f"(tolerance {tol:.3g})"], geom=fitted.geom, vbreaks=vb)
-
-
-def _cap_ruled(b: Built, size: float) -> Built:
-    """Close a ruled loft between closed sections with planar caps (the iso-curves u = 0 and u = 1)."""
-    g, vb = b.geom, b.vbreaks
-    caps = []
-    with guard.kernel("ruled caps"):
-        for u in (0.0, 1.0):
-            iso = g.UIso(u)
-            w = make.wire([make.edge(iso, float(va), float(vb_)) for va, vb_ in zip(vb[:-1], vb[1:])])
-            mk = BRepBuilderAPI_MakeFace(w, True)
-            if not mk.IsDone():
-                b.notes.append("ruled loft: a section is not planar; left open (a shell)")
-                return b
-            caps.append(mk.Shape())
-    shell = make.sew(topo.faces(b.shape) + caps, max(1e-7 * size, 10 * b.tolerance))
-    b.shape = make.solid_from_shell(shell)
-    b.face_param = None
-    b.notes.append("closed sections: capped with planar faces into a solid")
-    return b
 
 
 @closes.register
@@ -220,9 +120,15 @@ def _(surface: ruled_surfaces.Ruled, size: float) -> tuple[bool, str]:
 
 
 @construction(ruled_surfaces.Ruled)
-def _(s, request: Request, make_solid: bool) -> Built:
-    b = ruled(s, request.tolerance, request.size)
-    return _cap_ruled(b, request.size) if make_solid else b
+def ruled(s, request: Request, make_solid: bool) -> Built:
+    """The ruled surface (Eq. 6-43) as the two-section ruled loft (:mod:`.lofts`): exact where both
+    curves have one exact B-spline form, else fitted per smooth piece; capped between closed sections."""
+    _check_rulings(s, request.size)
+    sections = lofts.Sections.pair(s.c0, s.c1)
+    tol = request.solid_tolerance(sweeps.section_scale(s.c0)) if make_solid else request.tolerance
+    b = lofts.loft_patches(sections, request, tol)
+    b.kind = "ruled" if b.exact else "ruled-fitted"
+    return lofts.capped(b, sections, request.size) if make_solid else b
 
 
 def _compatible_surfaces(surfs: list) -> None:
@@ -288,12 +194,17 @@ def linear_coons(s, request: Request, make_solid: bool) -> Built:
     spl = [curves.polynomial_spline(c) for c in (s.c_u0, s.c_u1, s.c_0w, s.c_1w)]
     if any(x is None or x.weights is not None for x in spl):
         tol = request.tolerance
-        fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), degree_u=3, degree_v=3, tol=tol)
+        fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), degree_u=3, degree_v=3, tol=tol,
+                               angle_tol=request.angle_bound(tol))
         return Built(make.face_from_surface(fitted.geom, 1e-7), False, float(tol), "coons-linear-fitted",
                      identity_param, [f"Coons patch with non-polynomial boundaries: B-spline fitted at "
                                       f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation "
-                                      f"{fitted.deviation:.3g}"])
-    return Built(make.face_from_surface(_boolean_sum(spl), 1e-7), True, 0.0, "coons-linear", identity_param)
+                                      f"{fitted.deviation:.3g}, {fitted.seconds:.2f} s"],
+                     patches=[sheet.Patch((0.0, 1.0), (0.0, 1.0), fitted.geom, exact=False,
+                                          deviation=fitted.deviation)], fit_seconds=fitted.seconds)
+    g = _boolean_sum(spl)
+    return Built(make.face_from_surface(g, 1e-7), True, 0.0, "coons-linear", identity_param,
+                 patches=[sheet.Patch((0.0, 1.0), (0.0, 1.0), g)])
 
 
 @construction(coons.BicubicCoons)
