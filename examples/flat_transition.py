@@ -92,14 +92,6 @@ FLAT_EXPECTED = {
     },
 }
 
-#: Why the gallery flags this part. Its B-rep (exact rational ruled B-spline faces, sewn into a closed
-#: shell) passes the cross-check, but the STEP export's reference figures do not: kernel.props cuts
-#: the shell at its knots with ShapeUpgrade_ShapeDivideContinuity, and on this closed shell the cut
-#: copy keeps the area but returns one face's centroid (the split into pieces then loses area), so the
-#: re-import check compares the file with wrong numbers. The flat pattern does not use the B-rep.
-STEP_FLAG = ("STEP re-import check fails: kernel.props gets the area or centroid of a closed ruled shell wrong after "
-             "ShapeUpgrade_ShapeDivideContinuity (the B-rep itself passes the cross-check)")
-
 PARTS = [
     ps.Part(
         name="flat_transition",
@@ -108,7 +100,6 @@ PARTS = [
         equations=("6-43", "6-48", "5-83"),
         color=(0.70, 0.72, 0.78),
         solid=False,
-        flag=STEP_FLAG,
     ),
 ]
 
