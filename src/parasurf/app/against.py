@@ -14,6 +14,7 @@ the coverage map and the frame-angle plot; :func:`html_sections` puts all of it 
 """
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import html
 import io
@@ -27,7 +28,7 @@ import numpy as np
 from ..errors import KernelError, UserError
 from .scripts import one_line
 
-__all__ = ["AgainstFiles", "match_files", "attach", "foreign_build", "judged_on_coverage", "IndependentCoverage",
+__all__ = ["AgainstFiles", "match_files", "add_arguments", "add_operations_argument", "operations_wanted", "attach", "foreign_build", "judged_on_coverage", "IndependentCoverage",
            "AgainstSummary", "coverage_stage", "operations_stage", "measures_stage", "pictures_stage",
            "render_coverage", "render_frames", "html_sections", "INDEPENDENT_SAMPLES"]
 
@@ -137,6 +138,29 @@ def match_files(paths, parts, min_coverage: float | None = None) -> AgainstFiles
     return AgainstFiles(tuple(matches.items()), min_coverage)
 
 
+def add_arguments(check) -> None:
+    """``--against`` and ``--min-coverage`` on the ``check`` command's parser."""
+    check.add_argument("--against", nargs="+", default=(), metavar="FILE.step",
+                       help="check these STEP files (one per part by product or file name, or one for a "
+                            "one-part script) against the formulas instead of parasurf's build; give it "
+                            "after the scripts")
+    check.add_argument("--min-coverage", type=float, default=None, metavar="F",
+                       help="with --against: the share of the samples the file must carry, in (0, 1] "
+                            "(below 1, an edited part judged on what it still carries; default 1)")
+
+
+def add_operations_argument(parser) -> None:
+    """``--operations`` / ``--no-operations`` on a command's parser."""
+    parser.add_argument("--operations", action=argparse.BooleanOptionalAction, default=None,
+                        help="also check the build123d and CadQuery operations of every revolution, sweep "
+                             "and ruled part (default: on for build and gallery, off for check)")
+
+
+def operations_wanted(command: str, flag: bool | None) -> bool:
+    """Whether a run checks the library operations: ``flag``, by default on but for ``check``."""
+    return command != "check" if flag is None else bool(flag)
+
+
 def attach(part, files: AgainstFiles | None):
     """``part`` checked against its file of ``files`` (``Part.against``), or as it is when it has none."""
     path = None if files is None else files.path_for(part.name)
@@ -206,6 +230,9 @@ class AgainstSummary:
     judged : bool
         The deviation was judged on the covered samples.
     covered_max_distance, covered_rms_distance : float or None
+    farthest : float or None
+        The largest distance over every sample (the part's ``max_distance`` when not judged on
+        the covered samples).
     trimmed : int
         Samples whose foot lay outside its trimmed face (measured again against the faces).
     independent : IndependentCoverage or None
@@ -220,6 +247,7 @@ class AgainstSummary:
     judged: bool
     covered_max_distance: float | None
     covered_rms_distance: float | None
+    farthest: float | None
     trimmed: int
     independent: IndependentCoverage | None = None
 
@@ -260,7 +288,7 @@ def _summary(work) -> AgainstSummary:
     independent = _independent_coverage(work.part.surface, built, work.report)
     return AgainstSummary(built.source, built.path, built.product, list(built.products),
                           topo.count(built, "face"), cover.min_coverage, cover.judged, cover.max_distance,
-                          cover.rms_distance, cover.trimmed, independent)
+                          cover.rms_distance, cover.farthest, cover.trimmed, independent)
 
 
 def coverage_stage(work) -> None:
@@ -584,6 +612,7 @@ def _against_rows(a: dict, p: dict) -> list[tuple[str, str]]:
             ("coverage required", f'{a.get("min_coverage"):.4g}' + (" (judged on the covered samples)"
                                                                     if a.get("judged") else "")),
             ("covered max distance", _num(a.get("covered_max_distance"))),
+            ("max distance over every sample", _num(a.get("farthest"))),
             ("feet outside a trimmed face", str(a.get("trimmed")))]
     if ind:
         rows.append(("independent coverage", f'{ind.get("measured")} samples, max difference '
@@ -605,8 +634,8 @@ def _coverage_html(p: dict, root: Path | None) -> list[str]:
 
 
 def _measures_html(p: dict) -> list[str]:
-    m = p.get("measures")
-    if not m:
+    m = p.get("measures") or {}
+    if m.get("area") is None:  # the check's own entries only (how it measured): no accurate figures
         return []
     volume = "" if m.get("volume") is None else (f'volume {m["volume"]:.10g} <small>(± {m["volume_error"]:.1e} '
                                                   f'relative; kernel default {m["default_volume"]:.10g})</small>, ')

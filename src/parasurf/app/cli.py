@@ -1,11 +1,12 @@
 """The ``parasurf`` command line: a thin layer over :mod:`parasurf.app.pipeline`.
 
     parasurf build PART.py [-o out/] [--format step,stl,gltf] [--unit mm|inch|m] [--json]
-    parasurf check PART.py [--json]
+    parasurf check PART.py [--against FILE.step ...] [--min-coverage F] [--json]
     parasurf gallery [-o out] [--examples DIR] [--json]
 
 each with ``--jobs N`` (worker processes, default one per core) or ``--scheduler ADDRESS`` (a Dask
-cluster).
+cluster), and ``--operations/--no-operations`` (the build123d and CadQuery operations beside
+parasurf's build; on for build and gallery, off for check).
 
 Exit status: 0 when every part passed or was flagged with its expected reason, 1 when a
 check failed, 2 for a usage or user error (bad option, missing file, a script that raises,
@@ -21,6 +22,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from . import against
 from .outdir import EXIT_TERMINATED, Terminated, terminate_as_interrupt
 
 __all__ = ["main", "default_examples"]
@@ -83,6 +85,7 @@ def _parser() -> _Parser:
         sp.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="run the parts on the Dask cluster of this scheduler (tcp://host:8786); "
                              "needs parasurf[cluster]")
+        against.add_operations_argument(sp)
 
     b = sub.add_parser("build", help="build, check and export the parts of part scripts")
     b.add_argument("scripts", nargs="+", metavar="PART.py", help="part script(s)")
@@ -95,6 +98,7 @@ def _parser() -> _Parser:
 
     c = sub.add_parser("check", help="build and cross-check only; nothing is written")
     c.add_argument("scripts", nargs="+", metavar="PART.py", help="part script(s)")
+    against.add_arguments(c)
     common(c)
 
     g = sub.add_parser("gallery", help="build, check and export every bundled example")
@@ -209,7 +213,9 @@ def main(argv=None) -> int:
                          unit=getattr(args, "unit", "mm"), progress=args.progress,
                          pictures=getattr(args, "pictures", True), samples=args.samples,
                          command=args.command, jobs=args.jobs or parallel.default_jobs(),
-                         scheduler=args.scheduler)
+                         scheduler=args.scheduler, against=getattr(args, "against", ()),
+                         min_coverage=getattr(args, "min_coverage", None),
+                         operations=against.operations_wanted(args.command, args.operations))
     except _UsageError as exc:
         print(str(exc), file=sys.stderr)
         return EXIT_USAGE

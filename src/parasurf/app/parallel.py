@@ -56,6 +56,8 @@ class Options:
     unit: str
     pictures: bool
     samples: tuple | None
+    against: Any = None          # the run's --against files (parasurf.app.against.AgainstFiles)
+    operations: bool = False     # check the library operations too
 
 
 @dataclass(frozen=True)
@@ -163,7 +165,8 @@ def process_task(task: Task, options: Options) -> Outcome:
             with _blas_single_thread():
                 record = pipeline.process_part(part, outdir, formats=options.formats, unit=options.unit,
                                                pictures=options.pictures, samples=options.samples,
-                                               script=task.script)
+                                               script=task.script, against=options.against,
+                                               operations=options.operations)
         except OSError as exc:
             return Outcome(task.index, folder_error=str(pipeline.folder_error(outdir, exc)))
         except Exception as exc:  # noqa: BLE001 - the part fails, the worker goes on

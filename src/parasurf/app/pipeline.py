@@ -27,6 +27,8 @@ import numpy as np
 from ..errors import UserError
 from ..io import atomic
 from ..part import Part
+from .against import (AgainstFiles, attach, coverage_stage, foreign_build, judged_on_coverage, match_files,
+                      measures_stage, operations_stage, pictures_stage)
 from .outdir import claimed
 from .record import BookRow, IndependentSummary, PartRecord, Status
 from .scripts import collect, load_parts, one_line
@@ -62,6 +64,8 @@ def _build(part: Part):
     from .. import brep
     from ..check.subject import build_options
 
+    if part.against is not None:
+        return foreign_build(part)  # the user's B-rep is the one under check (app/against.py)
     return brep.build(part.surface, **{**part.build_options, **build_options(_made(part))})
 
 
@@ -106,7 +110,8 @@ def _checked(built, report) -> _Checked:
         return _Checked(built)
     bound = max(float(report.bounds.get("area_rel", 0.0)), float(report.bounds.get("volume_rel", 0.0)))
     how = report.measures or {}
-    if how.get("scope") not in ("solid", "surface") or report.area_analytic is None:
+    if how.get("scope") not in ("solid", "surface") or report.area_analytic is None or judged_on_coverage(report):
+        # an edited part judged on its covered samples does not measure what the formulas give
         return _Checked(built, max(_REIMPORT_TOLERANCE, bound))
     solid = how.get("scope") == "solid"
     source = f"solid's formula ({how.get('analytic_method')})" if solid else "analytic surface"
@@ -206,6 +211,7 @@ class _Work:
     built: Any = None
     report: Any = None          # the cross-check's CheckReport
     independent: tuple | None = None   # (us, vs, distances) of the independent projection
+    operations: bool = False    # check the library operations too (app/against.py)
 
 
 def _start_record(part: Part, script, unit: str) -> PartRecord:
@@ -272,7 +278,10 @@ def _independent_stage(work: _Work) -> None:
     record = work.record
     summary = record.independent = _independent_summary(work.independent)
     bound = record.distance_bound
-    if summary.max_distance is not None and bound is not None and summary.max_distance > bound:
+    # an edited part judged on its covered samples is far from the formula where it was cut:
+    # its independent figure is the coverage's (app/against.py, coverage_stage)
+    if (summary.max_distance is not None and bound is not None and summary.max_distance > bound
+            and not judged_on_coverage(work.report)):
         at = ", ".join(f"{x:.6g}" for x in summary.at)
         record.problems.append(f"independent projection ({summary.method}): max distance "
                                f"{summary.max_distance:.3g} at ({at}) exceeds the bound {bound:.3g}")
@@ -286,6 +295,10 @@ _STAGES: tuple[tuple[str, str, Callable[[_Work], None]], ...] = (
     ("build", "build", _build_stage),
     ("check", "check", _check_stage),
     ("independent projection", "independent", _independent_stage),
+    # app/against.py: the coverage (and a user's B-rep measured again), then what never fails a part
+    ("coverage", "coverage", coverage_stage),
+    ("operations", "operations", operations_stage),
+    ("measures", "measures", measures_stage),
 )
 
 
@@ -489,7 +502,8 @@ def _grid(part: Part, cap) -> tuple[int, int]:
 
 
 def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str = "mm",
-                 pictures: bool = True, samples=None, script=None) -> PartRecord:
+                 pictures: bool = True, samples=None, script=None, against: AgainstFiles | None = None,
+                 operations: bool = False) -> PartRecord:
     """Build, cross-check and export one part; returns its record.
 
     Parameters
@@ -510,6 +524,11 @@ def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str 
         Cross-check grid cap; the part's own ``samples`` is used where it is smaller.
     script : path, optional
         The part script it came from, for the record.
+    against : AgainstFiles, optional
+        The run's ``--against`` files (:func:`parasurf.app.against.match_files`): the part's file,
+        if it has one, is checked in place of parasurf's build (as ``Part.against`` is).
+    operations : bool
+        Also check the build123d / CadQuery operations for the part (``record.operations``).
 
     Returns
     -------
@@ -527,12 +546,14 @@ def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str 
     if outdir is not None:
         outdir.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    work = _Work(part, _start_record(part, script, unit), _grid(part, samples))
+    part = attach(part, against)
+    work = _Work(part, _start_record(part, script, unit), _grid(part, samples), operations=bool(operations))
     _run_stages(work)
     if outdir is not None:
         _export_stage(work, outdir, formats, unit)
         if pictures:
             _pictures_stage(work, outdir / "pictures")
+            pictures_stage(work, outdir / "pictures")
     _surface_types_stage(work)
     work.record.timings["total"] = time.perf_counter() - started
     return work.record
@@ -695,7 +716,8 @@ def _jobs(jobs) -> int:
 
 def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progress=None,
         pictures: bool = True, samples=None, stream=None, command: str = "build", jobs: int = 1,
-        scheduler: str | None = None) -> dict:
+        scheduler: str | None = None, against=(), min_coverage: float | None = None,
+        operations: bool = False) -> dict:
     """Process the parts of many part scripts and write the report.
 
     Parameters
@@ -717,6 +739,14 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     scheduler : str, optional
         Address of a Dask distributed scheduler (``tcp://host:8786``): the parts are processed on
         its workers instead (:mod:`parasurf.app.dask_runner`), ``jobs`` is then not used.
+    against : sequence of path
+        STEP files of the user's own B-reps (``check --against``), one per part by product name or
+        file name, or one file for a run of one part (:func:`parasurf.app.against.match_files`):
+        each is checked in place of parasurf's build.
+    min_coverage : float, optional
+        With ``against``: the share of the samples each file must carry (an edited part).
+    operations : bool
+        Also check the build123d / CadQuery operations of every revolution, sweep and ruled part.
 
     Returns
     -------
@@ -727,7 +757,8 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     Raises
     ------
     UserError
-        A script cannot be loaded, two parts share a name, or ``outdir`` cannot be written.
+        A script cannot be loaded, two parts share a name, ``outdir`` cannot be written, or an
+        ``against`` file cannot be read or matched to a part.
     """
     from . import report_html, report_json
 
@@ -737,6 +768,9 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     if not paths:
         raise UserError("no part scripts given")
     pairs = collect(paths)
+    if min_coverage is not None and not against:
+        raise UserError("--min-coverage: only with --against (the share of the samples the user's B-rep carries)")
+    files = match_files(against, [part for _, part in pairs], min_coverage) if against else None
     outdir = None if outdir is None else Path(outdir)
     if outdir is not None:
         _prepare_outdir(outdir)
@@ -744,7 +778,8 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     with claimed(outdir):
         started = time.time()
         bar = Progress(len(pairs), stream=stream, enabled=progress)
-        options = {"formats": formats, "unit": unit, "pictures": pictures, "samples": samples}
+        options = {"formats": formats, "unit": unit, "pictures": pictures, "samples": samples, "against": files,
+                   "operations": bool(operations)}
         if scheduler is None and min(jobs, len(pairs)) == 1:
             records = _process_all(pairs, outdir, bar, **options)
         else:

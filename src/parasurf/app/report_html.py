@@ -10,6 +10,7 @@ import base64
 import html
 from pathlib import Path
 
+from . import against
 from .report_json import STATUS_ORDER, write_text
 
 __all__ = ["render_html", "write_html"]
@@ -235,6 +236,7 @@ def _part_html(p: dict, root: Path | None, unit: str) -> str:
     out = [f'<section class="part" id="{_e(p["name"])}">', *_heading(p), *_figures(p, root)]
     out.append(f'<div class="cols"><div><h3>Cross-check</h3>{_numbers(p, unit)}</div>'
                f'<div class="scroll"><h3>Textbook values</h3>{_book_table(p)}</div></div>')
+    out.extend(against.html_sections(p, root))  # coverage, measures, the libraries' operations
     out.append("</section>")
     return "\n".join(out)
 

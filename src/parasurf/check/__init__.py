@@ -153,8 +153,9 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     min_coverage : float, optional
         The share of the samples the faces must carry within the distance bound, in (0, 1]
         (``report.coverage``); below 1 (an edited part) the deviation is judged on the covered
-        samples (:mod:`parasurf.check.coverage`). Default: all of them, the plain verdict (or
-        what a :class:`parasurf.interop.foreign.ForeignShape` asks).
+        samples (:mod:`parasurf.check.coverage`), and ``max_distance`` and ``rms_distance`` are
+        theirs (``coverage.farthest`` is over every sample). Default: all of them, the plain
+        verdict (or what a :class:`parasurf.interop.foreign.ForeignShape` asks).
     self_intersection_timeout : float
         Seconds allowed for the Boolean self-interference check.
     tolerances : Tolerances
@@ -203,6 +204,9 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     report = _report(analytic, limits, feet, normals, ref, areas, volumes, valid, outcome, target.kind,
                      target.notes + ref.notes + check_notes(feet) + coverage.notes(cover, checked), clock.done())
     report.coverage = cover
+    if cover.judged and cover.covered:
+        # an edited part: its deviation is that of the samples it still carries (coverage.farthest: all)
+        report.max_distance, report.rms_distance = cover.max_distance, cover.rms_distance
     return report
 
 

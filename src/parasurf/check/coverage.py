@@ -122,6 +122,8 @@ class Coverage:
         The checked faces (positions in the shape's exploration order).
     max_distance, rms_distance : float or None
         Over the covered samples (None when none is).
+    farthest : float
+        The largest distance over every sample.
     trimmed : int
         Samples whose foot point lay outside its trimmed face and were measured again.
     mask : (n_u, n_v) bool ndarray
@@ -137,6 +139,7 @@ class Coverage:
     faces: list
     max_distance: float | None
     rms_distance: float | None
+    farthest: float = float("nan")
     trimmed: int = 0
     mask: np.ndarray = field(default=None, repr=False)
 
@@ -161,7 +164,8 @@ def coverage(samples: Samples, feet: Feet, bound: float, min_coverage: float | N
         fraction=float(np.count_nonzero(within)) / within.size, covered=int(np.count_nonzero(within)),
         total=int(within.size), bound=float(bound), min_coverage=threshold, judged=threshold < 1.0,
         faces=list(selection.indices), max_distance=float(np.max(d)) if d.size else None,
-        rms_distance=float(np.sqrt(np.mean(d ** 2))) if d.size else None, trimmed=int(trimmed),
+        rms_distance=float(np.sqrt(np.mean(d ** 2))) if d.size else None,
+        farthest=float(np.max(feet.distance)), trimmed=int(trimmed),
         mask=within.reshape(samples.shape).copy())
 
 
