@@ -583,11 +583,18 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
             vec += np.outer(w, wv).ravel() @ n
         return out, vec
 
+    # The flux's scale is its absolute integral, but never below area x size: on a planar face
+    # through the centre the flux is 0 and its absolute integral is rounding noise (1e-10 of a
+    # 7.6e6 scale on the transition's triangles), which no refinement can beat.
+    diagonal = float(np.linalg.norm(fg.box[1] - fg.box[0]))
+
+    def settled(old, new) -> bool:
+        (area, flux, flux_abs), (old_area, old_flux, _) = new[0], old[0]
+        return bool(abs(area - old_area) <= converged * abs(area)
+                    and abs(flux - old_flux) <= converged * max(flux_abs, abs(area) * diagonal, 1e-300))
+
     start = (1 if len(bu) >= 3 else 2, 1 if len(bv) >= 3 else 2)
-    (cur, vec), ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1),
-                                       lambda old, new: (abs(new[0][0] - old[0][0]) <= converged * abs(new[0][0])
-                                                         and abs(new[0][1] - old[0][1])
-                                                         <= converged * max(new[0][2], 1e-300)),
+    (cur, vec), ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1), settled,
                                        max_nodes=max_nodes, max_points=max_points)
     if not ok:
         raise RuntimeError("face quadrature did not converge")
