@@ -579,3 +579,39 @@ def test_no_formula_for_the_solid_falls_back_to_the_surface_with_a_note():
     assert r.measures["scope"] == "carrying faces" and r.volume_analytic is None
     assert abs(r.area_brep - 6.0) <= 1e-12 * 6
     assert any(n.startswith("no formula for the solid's volume and area") for n in r.notes), r.notes
+
+
+def test_offset_samples_are_the_parallel_surface():
+    # the sphere of radius 2 offset by 0.5 along its normal is the sphere of radius 2 + 0.5 s, s = +1 when
+    # the normal points out: same points, normals and curvatures (Eq. 6-45 to 6-48 on each)
+    from parasurf.check.sample import offset, sample
+    from parasurf.tolerances import DEFAULT_TOLERANCES
+    s = ps.Sphere(2.0)
+    grid = (9, 7)
+    base = sample(s, grid, DEFAULT_TOLERANCES)
+    out = float(np.sign(s.normal(0.7, 0.4) @ s.evaluate(0.7, 0.4)))
+    moved = offset(base, s, 0.5)
+    bigger = sample(ps.Sphere(2.0 + 0.5 * out), grid, DEFAULT_TOLERANCES)
+    assert np.max(np.linalg.norm(moved.points - bigger.points, axis=-1)) <= 1e-12
+    ok = ~bigger.degenerate
+    assert np.allclose(moved.mean[ok], bigger.mean[ok], rtol=1e-12, atol=0)
+    assert np.allclose(moved.gaussian[ok], bigger.gaussian[ok], rtol=1e-12, atol=0)
+
+
+def test_a_wall_on_both_sides_is_checked_on_its_offset_sheets():
+    # a tube of radii 1.75 and 2.25 along +x, built by build123d: the cylinder of radius 2 thickened
+    # by 0.5 on both sides. Its faces are the offset sheets; the surface itself lies inside the wall.
+    from build123d import Plane, Solid
+    tube = Solid.make_cylinder(2.25, 6.0, Plane.YZ) - Solid.make_cylinder(1.75, 6.0, Plane.YZ)
+    s = ps.Revolution(ps.Line([0, 2, 0], [6, 2, 0]))
+    r = cross_check(s, tube, samples=(12, 12), thickness=0.5, side="both")
+    _ok(r)
+    volume = math.pi * (2.25 ** 2 - 1.75 ** 2) * 6
+    area = 2 * math.pi * (2.25 + 1.75) * 6 + 2 * math.pi * (2.25 ** 2 - 1.75 ** 2)
+    assert abs(r.volume_analytic - volume) <= 1e-12 * volume and abs(r.area_analytic - area) <= 1e-12 * area
+    assert r.max_distance <= 1e-9 * r.size and any(n.startswith("samples on the offset sheet") for n in r.notes)
+    from parasurf.check import independent_distances
+    _, _, d = independent_distances(s, tube, (6, 6), offset=-0.25)
+    _, _, inside = independent_distances(s, tube, (6, 6))
+    # the surface itself is 0.25 inside the wall, but for its end circles on the annular end faces
+    assert np.nanmax(d) <= 1e-9 * r.size and abs(np.nanmin(inside[1:-1]) - 0.25) <= 1e-9

@@ -133,10 +133,10 @@ def _export(fmt: str, part: Part, checked: _Checked, path: Path, unit: str):
     return export.export_gltf(items, path)
 
 
-def _project_distances(built, surface, grid):
+def _project_distances(built, surface, grid, offset: float = 0.0):
     from ..check import independent_distances
 
-    return independent_distances(surface, built, grid)
+    return independent_distances(surface, built, grid, offset)
 
 
 def _classify(surface, u, v):
@@ -274,7 +274,8 @@ def _independent_summary(measured) -> IndependentSummary:
 def _independent_stage(work: _Work) -> None:
     # A second opinion on a grid of its own: an approximated B-rep fitted through the
     # check's very sample points would otherwise look exact there (seen on sweeps).
-    work.independent = _project_distances(work.built, work.part.surface, _DEVIATION_GRID)
+    work.independent = _project_distances(work.built, work.part.surface, _DEVIATION_GRID,
+                                          _made(work.part).sheet())
     record = work.record
     summary = record.independent = _independent_summary(work.independent)
     bound = record.distance_bound
@@ -385,7 +386,8 @@ def _check_distances(work: _Work):
         vs = np.linspace(v0, v1, nv) if report.vs is None else np.asarray(report.vs, float)
         return us, vs, np.asarray(report.distances, float).reshape(nu, nv), f"cross-check samples, {nu}x{nv}"
     measured = work.independent
-    us, vs, d = measured if measured is not None else _project_distances(work.built, surface, _DEVIATION_GRID)
+    us, vs, d = (measured if measured is not None else
+                 _project_distances(work.built, surface, _DEVIATION_GRID, _made(work.part).sheet()))
     return us, vs, d, "OpenCascade projection (BRepExtrema) on a {}x{} grid".format(*_DEVIATION_GRID)
 
 

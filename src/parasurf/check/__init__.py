@@ -29,7 +29,7 @@ from .normals import NormalComparison, compare
 from .project import MAX_FALLBACK, OCP_SUBSAMPLE, Feet
 from .reference import Made, Reference, reference
 from .report import CheckReport, json_safe
-from .sample import Samples, sample, sample_params, samples_arg
+from .sample import Samples, limit_normals, offset, sample, sample_params, samples_arg
 from .subject import subject
 from .validity import SELF_INTERSECTION_TIMEOUT, Validity, validity
 from .verdict import Verdict, check_notes, verdict
@@ -65,6 +65,13 @@ class _Stopwatch:
 
     def done(self) -> dict[str, float]:
         return {**self.seconds, "total": time.perf_counter() - self.start}
+
+
+def _sheet_notes(tau: float) -> list[str]:
+    if not tau:
+        return []
+    return [f"samples on the offset sheet Q + tau n, tau = {tau:g} (a wall on both sides: the surface itself "
+            "lies inside it)"]
 
 
 def _made(shape, solid, thickness, side) -> Made | None:
@@ -179,6 +186,9 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     min_coverage = coverage.min_coverage_arg(target.min_coverage if min_coverage is None else min_coverage)
     with clock("analytic"):
         analytic = sample(surface, grid, tolerances)
+        tau = 0.0 if made is None else made.sheet()
+        if tau:   # a wall on both sides: the surface lies inside it, its faces are the offset sheets
+            analytic = offset(analytic, surface, tau)
     limits = bounds(tolerances, analytic.size, target.exact, target.recorded_tolerance, tolerance)
     with clock("projection"):
         checked = coverage.select_faces(project.read_faces(target.shape), faces)
@@ -202,7 +212,8 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
         volumes = measures.volumes(ref, valid, feet)
     outcome = verdict(surface, analytic, feet, limits, normals, areas, volumes, valid, ref, cover)
     report = _report(analytic, limits, feet, normals, ref, areas, volumes, valid, outcome, target.kind,
-                     target.notes + ref.notes + check_notes(feet) + coverage.notes(cover, checked), clock.done())
+                     target.notes + _sheet_notes(tau) + ref.notes + check_notes(feet) + coverage.notes(cover, checked),
+                     clock.done())
     report.coverage = cover
     if cover.judged and cover.covered:
         # an edited part: its deviation is that of the samples it still carries (coverage.farthest: all)
@@ -210,7 +221,7 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     return report
 
 
-def independent_distances(surface: Surface, shape, grid=(16, 16)):
+def independent_distances(surface: Surface, shape, grid=(16, 16), offset: float = 0.0):
     """Distances of the analytic points on a uniform ``grid`` to the shape's faces, by OpenCascade alone.
 
     A second opinion beside :func:`cross_check`: no seeds, no numpy evaluation of the B-rep,
@@ -223,6 +234,9 @@ def independent_distances(surface: Surface, shape, grid=(16, 16)):
     surface : Surface
     shape : build123d Shape, TopoDS_Shape or BrepBuild
     grid : (int, int)
+    offset : float
+        Measure the points of the offset sheet Q + offset n instead (``Made.sheet()``: a wall on
+        both sides of the surface).
 
     Returns
     -------
@@ -232,4 +246,7 @@ def independent_distances(surface: Surface, shape, grid=(16, 16)):
     (u0, u1), (v0, v1) = surface.domain
     us, vs = np.linspace(u0, u1, grid[0]), np.linspace(v0, v1, grid[1])
     points = surface.grid(us, vs).reshape(-1, 3)
+    if offset:
+        uu, vv = np.meshgrid(us, vs, indexing="ij")
+        points = points + float(offset) * limit_normals(surface, uu.ravel(), vv.ravel())
     return us, vs, kernel_distance.face_distances(shape, points).reshape(grid)

@@ -29,6 +29,16 @@ class Made:
     thickness: float | None = None
     side: str = "outside"
 
+    def sheet(self) -> float:
+        """The offset tau of the B-rep sheet the samples are compared with: 0 (the surface itself) unless
+        the wall is on both sides (``side="both"``), whose faces are the sheets at -t/2 and t/2; then
+        the first of them."""
+        if self.thickness is None:
+            return 0.0
+        lo, hi = solids.SIDES.get(self.side, (0.0, 1.0))
+        taus = sorted((lo * self.thickness, hi * self.thickness))
+        return 0.0 if 0.0 in taus else float(taus[0])
+
 
 class Scope(str, enum.Enum):
     """Which B-rep faces the analytic figures are compared with."""

@@ -8,7 +8,7 @@ one-sided derivatives need not give the normal of the B-rep face the point lands
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -17,7 +17,7 @@ from ..analytic.base import Surface
 from ..analytic.differential import curvature_from_derivatives
 from ..tolerances import Tolerances
 
-__all__ = ["Samples", "sample", "sample_params", "samples_arg", "creases"]
+__all__ = ["Samples", "sample", "sample_params", "samples_arg", "creases", "offset", "limit_normals"]
 
 #: golden-section offset of the interior samples, -0.118 of a cell
 STAGGER = (3.0 - 5.0 ** 0.5) / 2.0 - 0.5
@@ -134,3 +134,45 @@ def sample(surface: Surface, grid: tuple[int, int], tolerances: Tolerances) -> S
         raise ValueError("surface: all samples coincide; the surface has no size to check against")
     return Samples(us, vs, points, normals, degenerate, np.asarray(curvature.H).ravel(),
                    np.asarray(curvature.K).ravel(), interior.ravel(), creases(surface, us, vs, tolerances), size)
+
+
+#: how far (a share of the domain) a degenerate sample's parameters move towards the domain's
+#: centre for its limit normal (extrapolated from there and twice as far)
+_NUDGE = 1e-8
+
+
+def limit_normals(surface: Surface, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Unit normals (N, 3) at (u, v) (N,), with the limit normal where Q_u x Q_v vanishes (a pole).
+
+    The limit is extrapolated (Richardson, error O(h^2)) from the normals ``_NUDGE`` and twice
+    that of the domain towards its centre: a pole's normal is the direction its neighbourhood
+    tends to.
+    """
+    normals = surface.normal(u, v).reshape(-1, 3)
+    bad = ~np.all(np.isfinite(normals), axis=-1)
+    if np.any(bad):
+        (u0, u1), (v0, v1) = surface.domain
+        step_u = _NUDGE * (u1 - u0) * np.where(u[bad] < 0.5 * (u0 + u1), 1.0, -1.0)
+        step_v = _NUDGE * (v1 - v0) * np.where(v[bad] < 0.5 * (v0 + v1), 1.0, -1.0)
+        near = surface.normal(u[bad] + step_u, v[bad] + step_v).reshape(-1, 3)
+        far = surface.normal(u[bad] + 2 * step_u, v[bad] + 2 * step_v).reshape(-1, 3)
+        limit = 2.0 * near - far
+        normals[bad] = limit / np.linalg.norm(limit, axis=-1, keepdims=True)
+    return normals
+
+
+def offset(samples: Samples, surface: Surface, tau: float) -> Samples:
+    """The samples moved onto the offset sheet Q + tau n (n the unit normal of Eq. 6-13).
+
+    A wall with material on both sides of the surface (``side="both"``) has no face on the
+    surface itself: its faces are the sheets at tau0 and tau1. The offset keeps the normal;
+    its principal curvatures are k / (1 - k tau), so H' = (H - K tau) / (1 - 2 H tau + K tau^2)
+    and K' = K / (1 - 2 H tau + K tau^2) (Eq. 6-45 to 6-48 on the parallel surface).
+    """
+    u, v = samples.parameters()
+    normals = np.where(np.isfinite(samples.normals), samples.normals, limit_normals(surface, u, v))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        area = 1.0 - 2.0 * samples.mean * tau + samples.gaussian * tau * tau
+        mean = (samples.mean - samples.gaussian * tau) / area
+        gaussian = samples.gaussian / area
+    return replace(samples, points=samples.points + tau * normals, mean=mean, gaussian=gaussian)
