@@ -150,6 +150,8 @@ def main() -> None:
     os.dup2(devnull, 1)
     warnings.simplefilter("ignore")
     import parasurf as ps
+    import parasurf.check  # noqa: F401 - the kernel side imported before the first input's time limit runs
+    import parasurf.io.export  # noqa: F401
 
     replies.write(json.dumps({"ready": True}) + "\n")
     replies.flush()

@@ -18,6 +18,7 @@ import queue
 import subprocess
 import sys
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +32,10 @@ START_LIMIT = 120.0
 #: more inputs, other inputs (see the module docstring)
 SCALE = max(1, int(os.environ.get("PARASURF_FUZZ_SCALE", "1")))
 SEED = os.environ.get("PARASURF_FUZZ_SEED")
+#: seconds over which an input that works is listed as slow in the summary (not a failure)
+SLOW = 10.0
+#: per-input time limits: an input not done by then is a hang (generous: the machine may be busy)
+CONSTRUCT_LIMIT, KERNEL_LIMIT = 20.0, 60.0
 
 
 @dataclass
@@ -40,10 +45,11 @@ class Outcome:
     outcome: str                 # ok, raised, crash, hang
     allowed: bool = True
     detail: dict = field(default_factory=dict)
+    seconds: float = 0.0
 
     def describe(self) -> str:
         what = {"crash": f"crashed the worker (exit status {self.detail.get('code')})",
-                "hang": f"no answer within {self.detail.get('limit')} s"}.get(self.outcome)
+                "hang": f"no answer within {self.detail.get('limit')} s", "ok": "worked"}.get(self.outcome)
         if what is None:
             what = f"{self.detail.get('type')}: {self.detail.get('message')} at {self.detail.get('where')}"
         return f"{'/'.join(self.stages)} of {json.dumps(self.spec)}: {what}"
@@ -82,6 +88,12 @@ class Worker:
     def run(self, spec: dict, stages: tuple, limit: float) -> Outcome:
         if self.proc is None:
             self._start()
+        started = time.monotonic()
+        outcome = self._ask(spec, stages, limit)
+        outcome.seconds = time.monotonic() - started
+        return outcome
+
+    def _ask(self, spec: dict, stages: tuple, limit: float) -> Outcome:
         self.proc.stdin.write(json.dumps({"spec": spec, "stages": list(stages)}) + "\n")
         self.proc.stdin.flush()
         try:
@@ -115,9 +127,13 @@ def _summary():
     bad = [o for v in TALLY.values() for o in v if not o.allowed]
     raised = sum(o.outcome == "raised" for v in TALLY.values() for o in v)
     per = ", ".join(f"{k} {len(v)}" for k, v in TALLY.items())
-    print(f"\nfuzz: {tried} inputs tried ({per}); {raised} raised an error, {len(bad)} finding(s)")
+    slow = [o for v in TALLY.values() for o in v if o.allowed and o.seconds > SLOW]
+    print(f"\nfuzz: {tried} inputs tried ({per}); {raised} raised an error, {len(bad)} finding(s), "
+          f"{len(slow)} slower than {SLOW:g} s")
     for o in bad:
         print("  finding:", o.describe())
+    for o in slow:
+        print(f"  slow ({o.seconds:.1f} s):", o.describe())
 
 
 # ---------------------------------------------------------------------------
@@ -125,7 +141,7 @@ def _summary():
 # ---------------------------------------------------------------------------
 coord = st.floats(-50, 50, allow_nan=False, allow_infinity=False)
 log_positive = st.floats(-3, 3).map(lambda x: round(math.exp(x), 6))        # 0.05 .. 20
-weight = st.floats(-2.5, 2.5).map(lambda x: round(math.exp(x), 6))
+weight = st.floats(-4, 4).map(lambda x: round(math.exp(x), 6))            # 0.018 .. 55
 
 
 def point(dim: int = 3):
@@ -139,7 +155,9 @@ def points(lo: int, hi: int, dim: int = 3):
 @st.composite
 def lines(draw):
     p1 = draw(point())
-    p2 = draw(st.one_of(point(), st.just(p1)))      # sometimes a point: a degenerate line
+    # sometimes a point (a degenerate line), sometimes a short segment (a small feature)
+    near = st.lists(st.floats(-1e-3, 1e-3), min_size=3, max_size=3).map(lambda d: [a + b for a, b in zip(p1, d)])
+    p2 = draw(st.one_of(point(), st.just(p1), near))
     return {"kind": "line", "p1": p1, "p2": p2}
 
 
@@ -249,20 +267,20 @@ def _fuzz(worker, name: str, strategy, stages: tuple, examples: int, limit: floa
 
 
 def test_curve_constructors(worker):
-    _fuzz(worker, "curves", curves(), ("evaluate",), examples=80, limit=20)
+    _fuzz(worker, "curves", curves(), ("evaluate",), examples=80, limit=CONSTRUCT_LIMIT)
 
 
 def test_surface_constructors(worker):
-    _fuzz(worker, "surfaces", surfaces(), ("evaluate",), examples=80, limit=20)
+    _fuzz(worker, "surfaces", surfaces(), ("evaluate",), examples=80, limit=CONSTRUCT_LIMIT)
 
 
 def test_to_brep(worker):
-    _fuzz(worker, "to_brep", surfaces(), ("to_brep",), examples=25, limit=30)
+    _fuzz(worker, "to_brep", surfaces(), ("to_brep",), examples=25, limit=KERNEL_LIMIT)
 
 
 def test_cross_check(worker):
-    _fuzz(worker, "cross_check", surfaces(), ("cross_check",), examples=12, limit=30)
+    _fuzz(worker, "cross_check", surfaces(), ("cross_check",), examples=12, limit=KERNEL_LIMIT)
 
 
 def test_export_step(worker):
-    _fuzz(worker, "export_step", surfaces(), ("export_step",), examples=10, limit=30)
+    _fuzz(worker, "export_step", surfaces(), ("export_step",), examples=10, limit=KERNEL_LIMIT)
