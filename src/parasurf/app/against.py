@@ -236,6 +236,9 @@ class AgainstSummary:
     trimmed : int
         Samples whose foot lay outside its trimmed face (measured again against the faces).
     independent : IndependentCoverage or None
+    us, vs : list of float
+        The check's sample parameters: the axes of the record's ``coverage_map`` (and of
+        ``parasurf.check.sample.sample_params``), so that the samples can be measured again.
     """
 
     source: str
@@ -250,6 +253,8 @@ class AgainstSummary:
     farthest: float | None
     trimmed: int
     independent: IndependentCoverage | None = None
+    us: list = field(default_factory=list)
+    vs: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return _json_safe(asdict(self))
@@ -288,7 +293,8 @@ def _summary(work) -> AgainstSummary:
     independent = _independent_coverage(work.part.surface, built, work.report)
     return AgainstSummary(built.source, built.path, built.product, list(built.products),
                           topo.count(built, "face"), cover.min_coverage, cover.judged, cover.max_distance,
-                          cover.rms_distance, cover.farthest, cover.trimmed, independent)
+                          cover.rms_distance, cover.farthest, cover.trimmed, independent,
+                          [float(u) for u in work.report.us], [float(v) for v in work.report.vs])
 
 
 def coverage_stage(work) -> None:
@@ -461,10 +467,13 @@ def render_coverage(us: np.ndarray, vs: np.ndarray, mask: np.ndarray, *, param_n
     return _png(fig)
 
 
+#: sweep options the frame plot's legend leaves out at these values (the libraries' defaults)
+_DEFAULT_OPTIONS = {"transition": "transformed"}
+
+
 def _label(entry: dict) -> str:
-    options = entry.get("options") or {}
-    mode = ", ".join(f"{k}={v}" for k, v in options.items())
-    return f"{entry.get('library')}{' (' + mode + ')' if mode else ''}"
+    options = {k: v for k, v in (entry.get("options") or {}).items() if _DEFAULT_OPTIONS.get(k) != v}
+    return ", ".join([str(entry.get("library"))] + [f"{k}={v}" for k, v in options.items()])
 
 
 def render_frames(diagnoses: list[dict]) -> bytes:
@@ -476,10 +485,12 @@ def render_frames(diagnoses: list[dict]) -> bytes:
         ``frame_diagnosis`` entries of a record (``s``, ``formula``, ``inflections``, library and mode).
     """
     fig = _figure((4.8, 2.4))
-    ax = fig.add_axes((0.12, 0.18, 0.50, 0.68))
+    ax = fig.add_axes((0.11, 0.18, 0.52, 0.68))
     for entry in diagnoses:
         roll = np.array([np.nan if x is None else x for x in entry["formula"]], dtype=float)
-        ax.plot(np.asarray(entry["s"], float), roll, linewidth=1.2, label=_label(entry))
+        # dashed for CadQuery: the two libraries share the kernel's sweep, so their lines often coincide
+        ax.plot(np.asarray(entry["s"], float), roll, linewidth=1.2, label=_label(entry),
+                linestyle=(0, (4, 2)) if entry.get("library") == "cadquery" else "-")
     for s in sorted({s for entry in diagnoses for s in entry.get("inflections") or []}):
         ax.axvline(s, color="#868e96", linestyle="--", linewidth=0.8)
     ax.set_xlabel("s", fontsize=8)
@@ -487,7 +498,7 @@ def render_frames(diagnoses: list[dict]) -> bytes:
     ax.tick_params(labelsize=6)
     ax.set_title("section frame of the kernel's sweep" + (" (dashed: inflections)" if any(
         entry.get("inflections") for entry in diagnoses) else ""), fontsize=8)
-    fig.legend(loc="center left", bbox_to_anchor=(0.63, 0.52), fontsize=6, frameon=False)
+    fig.legend(loc="center left", bbox_to_anchor=(0.64, 0.52), fontsize=6, frameon=False)
     return _png(fig)
 
 
@@ -564,38 +575,45 @@ def _relative(a, b) -> float | None:
     return abs(b - a) / abs(a)
 
 
-def _parasurf_row(p: dict) -> str:
-    return ("<tr><td>parasurf</td><td><code>parasurf.to_brep(surface)</code> "
-            f"<small>({_e(p.get('kind'))})</small></td><td></td>"
-            f'<td class="num">{_num(p.get("max_distance"))}</td><td class="num">{_num(p.get("max_normal_angle"))}</td>'
-            f'<td class="num">{_num(_relative(p.get("area_analytic"), p.get("area_brep")), "{:.1e}")}</td>'
-            f'<td class="num">{_num(_relative(p.get("volume_analytic"), p.get("volume_brep")), "{:.1e}")}</td>'
-            f'<td>{_mark(p.get("valid"))}</td><td>{_mark(p.get("check_passed"))}</td>'
-            f'<td class="num">{_num((p.get("timings") or {}).get("check"), "{:.1f}")}</td></tr>')
+def _figures_cells(distance, angle, area, volume, valid, passed, seconds) -> str:
+    return (f'<td class="num">{_num(distance)}</td><td class="num">{_num(angle)}</td>'
+            f'<td class="num">{_num(area, "{:.1e}")}</td><td class="num">{_num(volume, "{:.1e}")}</td>'
+            f'<td>{_mark(valid)}</td><td>{_mark(passed)}</td><td class="num">{_num(seconds, "{:.1f}")}</td>')
 
 
-def _operation_row(op: dict) -> str:
+def _call_row(call: str, why: str = "") -> str:
+    """The call as a user writes it, under its figures (and why it did not pass)."""
+    reason = f'<br><small class="bad">{_e(why)}</small>' if why else ""
+    return f'<tr class="errrow"><td colspan="8"><code>{_e(call)}</code>{reason}</td></tr>'
+
+
+def _parasurf_rows(p: dict) -> list[str]:
+    cells = _figures_cells(p.get("max_distance"), p.get("max_normal_angle"),
+                           _relative(p.get("area_analytic"), p.get("area_brep")),
+                           _relative(p.get("volume_analytic"), p.get("volume_brep")), p.get("valid"),
+                           p.get("check_passed"), (p.get("timings") or {}).get("check"))
+    return [f'<tr><td class="nowrap"><b>parasurf</b><br><small>{_e(p.get("kind"))}</small></td>{cells}</tr>',
+            _call_row("parasurf.to_brep(surface)")]
+
+
+def _operation_rows(op: dict) -> list[str]:
     mode = ", ".join(f"{k}={v}" for k, v in (op.get("options") or {}).items())
-    why = "; ".join(op.get("reasons") or [])
-    title = f' title="{_e(why)}"' if why else ""
-    return (f'<tr{title}><td>{_e(op.get("library"))}</td><td><code>{_e(op.get("call"))}</code></td>'
-            f'<td class="nowrap">{_e(mode)}</td>'
-            f'<td class="num">{_num(op.get("max_distance"))}</td><td class="num">{_num(op.get("max_normal_angle"))}</td>'
-            f'<td class="num">{_num(op.get("area_error"), "{:.1e}")}</td>'
-            f'<td class="num">{_num(op.get("volume_error"), "{:.1e}")}</td>'
-            f'<td>{_mark(op.get("valid"))}</td><td>{_mark(op.get("passed"))}</td>'
-            f'<td class="num">{_num(op.get("seconds"), "{:.1f}")}</td></tr>')
+    cells = _figures_cells(op.get("max_distance"), op.get("max_normal_angle"), op.get("area_error"),
+                           op.get("volume_error"), op.get("valid"), op.get("passed"), op.get("seconds"))
+    why = "" if op.get("passed") else "; ".join(op.get("reasons") or [])
+    return [f'<tr><td class="nowrap">{_e(op.get("library"))}<br><small>{_e(mode)}</small></td>{cells}</tr>',
+            _call_row(str(op.get("call")), why)]
 
 
 def _operations_html(p: dict, root: Path | None) -> list[str]:
     ops = p.get("operations") or []
     if not ops:
         return []
-    head = ("<tr><th>B-rep</th><th>call</th><th>mode</th><th>max distance</th><th>max normal angle (rad)</th>"
-            "<th>area error</th><th>volume error</th><th>valid</th><th>passed</th><th>check (s)</th></tr>")
-    rows = [_parasurf_row(p)] + [_operation_row(op) for op in ops]
-    out = ['<h3>parasurf beside the libraries\' operations</h3>',
-           f'<div class="scroll"><table>{head}{"".join(rows)}</table></div>']
+    head = ("<tr><th>B-rep</th><th>max distance</th><th>max normal angle (rad)</th><th>area error</th>"
+            "<th>volume error</th><th>valid</th><th>passed</th><th>check (s)</th></tr>")
+    rows = _parasurf_rows(p) + [row for op in ops for row in _operation_rows(op)]
+    out = ["<h3>parasurf beside the libraries' operations</h3>",
+           f'<div class="scroll"><table class="operations">{head}{"".join(rows)}</table></div>']
     frames = _figure_html(p, root, "frames", "roll of each sweep's section frame against the formula's, along s",
                           480)
     if frames:
