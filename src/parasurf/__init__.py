@@ -4,6 +4,7 @@ This module only re-exports the public names.
 """
 from .analytic import *  # noqa: F401,F403
 from .analytic import transforms  # noqa: F401
+from .analytic.develop import FlatPattern, develop, develop_faces, developability  # noqa: F401
 from .errors import *  # noqa: F401,F403
 from .part import BookValue, Part  # noqa: F401
 
