@@ -72,6 +72,10 @@ def _build(part: Part):
 def _check(part: Part, built, samples):
     from .. import check
 
+    if part.against is not None:
+        # the user's B-rep: how parasurf would make the part says nothing of how it was made, so
+        # the surface is held to the faces that carry it
+        return check.cross_check(part.surface, shape=built, samples=samples)
     made = _made(part)
     return check.cross_check(part.surface, shape=built, samples=samples, solid=made.solid,
                              thickness=made.thickness, side=made.side)
@@ -458,6 +462,16 @@ def _pictures_stage(work: _Work, folder: Path) -> None:
     record.timings["pictures"] = time.perf_counter() - started
 
 
+def _flat_stage(work: _Work, outdir: Path) -> None:
+    """The flat pattern of a developable part that has not failed, beside its STEP (app/flat_stage.py)."""
+    from .flat_stage import flat_stage
+
+    started = time.perf_counter()
+    if work.record.status is not Status.FAILED:
+        flat_stage(work, outdir)
+    work.record.timings["flat"] = time.perf_counter() - started
+
+
 def _surface_types(part: Part) -> dict:
     """Share of each Table 6-2 class over a coarse grid of cell centres (for the JSON report)."""
     us, vs = _cell_centres(part.surface, (_TYPE_SHARE_CELLS, _TYPE_SHARE_CELLS))
@@ -553,6 +567,7 @@ def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str 
     _run_stages(work)
     if outdir is not None:
         _export_stage(work, outdir, formats, unit)
+        _flat_stage(work, outdir)
         if pictures:
             _pictures_stage(work, outdir / "pictures")
             pictures_stage(work, outdir / "pictures")
