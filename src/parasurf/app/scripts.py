@@ -151,7 +151,8 @@ def _load_here(path) -> list[Part]:
 
 def _collect_here(paths, on_script=None) -> list[tuple[Path, Part]]:
     """Load the scripts in this process; ``on_script(i)`` is called before script ``i`` runs."""
-    pairs, seen = [], {}
+    pairs: list[tuple[Path, Part]] = []
+    seen: dict[str, tuple[str, object]] = {}
     for i, path in enumerate(paths):
         if on_script is not None:
             on_script(i)
@@ -307,7 +308,8 @@ def probe(paths, time_limit: float = SCRIPT_TIME_LIMIT) -> bool:
     finally:
         if child.poll() is None:
             _stop(child)
-        child.stdout.close()
+        if child.stdout is not None:
+            child.stdout.close()
     return loaded
 
 
