@@ -21,7 +21,7 @@ PART_FIELDS = (
     "volume_analytic", "volume_brep", "size", "distance_bound", "independent", "valid", "passed", "check_passed",
     "check_reasons", "surface_types", "unit", "step_unit", "files", "exports", "step", "pictures", "timings",
     "measures", "coverage", "covered", "covered_max_distance", "coverage_map", "against", "operations",
-    "frame_diagnosis", "interop_problems",
+    "frame_diagnosis", "interop_problems", "flat",
 )
 
 
@@ -168,6 +168,7 @@ class PartRecord:
     operations: list | None = None
     frame_diagnosis: list | None = None
     interop_problems: list = field(default_factory=list)
+    flat: Any = None   # app/flat_stage.FlatSummary of a developable part (None: not developable, or not run)
 
     @property
     def decision(self) -> Decision:
@@ -203,6 +204,7 @@ class PartRecord:
         out["book"] = [row.to_dict() for row in self.book]
         out["independent"] = None if self.independent is None else self.independent.to_dict()
         out["against"] = None if self.against is None else self.against.to_dict()
+        out["flat"] = None if self.flat is None else self.flat.to_dict()
         out["problems"], out["notes"] = list(self.problems), list(self.notes)
         out["files"], out["exports"], out["pictures"] = dict(self.files), dict(self.exports), dict(self.pictures)
         return out

@@ -10,7 +10,7 @@ import base64
 import html
 from pathlib import Path
 
-from . import against
+from . import against, flat_stage
 from .report_json import STATUS_ORDER, write_text
 
 __all__ = ["render_html", "write_html"]
@@ -237,6 +237,7 @@ def _part_html(p: dict, root: Path | None, unit: str) -> str:
     out.append(f'<div class="cols"><div><h3>Cross-check</h3>{_numbers(p, unit)}</div>'
                f'<div class="scroll"><h3>Textbook values</h3>{_book_table(p)}</div></div>')
     out.extend(against.html_sections(p, root))  # coverage, measures, the libraries' operations
+    out.extend(flat_stage.html_section(p, root))  # the flat pattern of a developable part
     out.append("</section>")
     return "\n".join(out)
 
