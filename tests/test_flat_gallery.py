@@ -112,3 +112,12 @@ def test_check_without_output_folder_writes_no_pattern(tmp_path):
     (part,) = pipeline.load_parts(EXAMPLES / "flat_frustum_hopper.py")
     record = pipeline.process_part(part, None, samples=(8, 8))
     assert record.flat is None and "flat" not in record.timings
+
+
+def test_a_part_without_pattern_leaves_no_earlier_pattern(tmp_path):
+    (sphere,) = pipeline.load_parts(EXAMPLES / "fig6_06_sphere.py")
+    for suffix in ("dxf", "svg"):
+        (tmp_path / f"eq6_02_sphere.flat.{suffix}").write_text("an earlier run's")
+    record = pipeline.process_part(sphere, tmp_path, formats=("step",), pictures=False, samples=(8, 8))
+    assert record.flat is None
+    assert not list(tmp_path.glob("eq6_02_sphere.flat.*"))

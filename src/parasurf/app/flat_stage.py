@@ -11,6 +11,7 @@ thickness. The stage never fails a part: a pattern that misses its proof is repo
 from __future__ import annotations
 
 import base64
+import contextlib
 import html
 import os
 import shutil
@@ -21,7 +22,7 @@ from typing import Any
 
 from . import flat
 
-__all__ = ["PatternFigures", "FlatSummary", "summarize", "flat_stage", "html_section"]
+__all__ = ["PatternFigures", "FlatSummary", "summarize", "forget", "flat_stage", "html_section"]
 
 
 @dataclass(frozen=True)
@@ -98,6 +99,13 @@ def summarize(found: flat.FlatRecord, options: flat.FlatOptions, thickness: floa
                        tuple(_figures(r) for r in found.patterns))
 
 
+def forget(name: str, outdir: Path) -> None:
+    """Remove ``NAME.flat.dxf`` and ``NAME.flat.svg`` (an earlier run's) of a part that has no pattern now."""
+    for suffix in ("dxf", "svg"):
+        with contextlib.suppress(FileNotFoundError):
+            (outdir / _file(name, suffix)).unlink()
+
+
 def flat_stage(work: Any, outdir: Path) -> None:
     """Develop ``work.part`` when it is developable and write its patterns into ``outdir``.
 
@@ -119,6 +127,8 @@ def flat_stage(work: Any, outdir: Path) -> None:
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     work.record.flat = summarize(found, options, thickness)
+    if not found.patterns:
+        forget(part.name, outdir)
 
 
 # ---------------------------------------------------------------------------

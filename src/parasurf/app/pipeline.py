@@ -464,11 +464,13 @@ def _pictures_stage(work: _Work, folder: Path) -> None:
 
 def _flat_stage(work: _Work, outdir: Path) -> None:
     """The flat pattern of a developable part that has not failed, beside its STEP (app/flat_stage.py)."""
-    from .flat_stage import flat_stage
+    from .flat_stage import flat_stage, forget
 
     started = time.perf_counter()
     if work.record.status is not Status.FAILED:
         flat_stage(work, outdir)
+    else:
+        forget(work.part.name, outdir)  # as for its STEP: no pattern of a failed part is left behind
     work.record.timings["flat"] = time.perf_counter() - started
 
 
