@@ -39,8 +39,8 @@ import time
 import numpy as np
 
 import parasurf as ps
-from parasurf.kernel import evaluate as OP
 from parasurf.brep import build
+from parasurf.kernel import evaluate as OP
 
 N = 100
 TARGET_MS = 50.0

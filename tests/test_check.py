@@ -12,18 +12,17 @@ import math
 
 import numpy as np
 import pytest
-
-import parasurf as ps
-from parasurf.analytic import transforms
-from parasurf.kernel import evaluate
-from parasurf.brep import build
-from parasurf.check import CheckReport, cross_check
-
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
 from OCP.Geom import Geom_Ellipse, Geom_SurfaceOfLinearExtrusion, Geom_SurfaceOfRevolution
 from OCP.GeomAPI import GeomAPI_PointsToBSpline
-from OCP.TColgp import TColgp_Array1OfPnt
 from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Elips, gp_Pnt, gp_Vec
+from OCP.TColgp import TColgp_Array1OfPnt
+
+import parasurf as ps
+from parasurf.analytic import transforms
+from parasurf.brep import build
+from parasurf.check import CheckReport, cross_check
+from parasurf.kernel import evaluate
 
 SAMPLES = (24, 24)
 
@@ -137,7 +136,7 @@ def test_square_swept_along_too_tight_helix_fails(tight_helix):
 
 
 def test_sphere_moved_by_1e5_of_size_fails():
-    from build123d import Plane, Solid
+    from build123d import Solid
     s = ps.Sphere(2.0)
     size = 4.0 * math.sqrt(3.0)         # bounding-box diagonal of the sphere
     shape = Solid.make_sphere(2.0).translate((1e-5 * size, 0, 0))
@@ -153,7 +152,7 @@ def test_sphere_moved_by_1e5_of_size_fails():
 
 
 def test_sphere_radius_wrong_by_1e5_fails_on_distance_area_and_volume():
-    from build123d import Plane, Solid
+    from build123d import Solid
     r = cross_check(ps.Sphere(2.0), Solid.make_sphere(2.0 * (1 + 1e-5)), samples=SAMPLES)
     assert r.valid and not r.passed
     assert r.max_distance == pytest.approx(2e-5, rel=1e-6)
@@ -213,7 +212,7 @@ def test_nan_becomes_none():
 
 
 def test_given_tolerance_makes_the_check_approximated():
-    from build123d import Plane, Solid
+    from build123d import Solid
     r = cross_check(ps.Sphere(2.0), Solid.make_sphere(2.0 * (1 + 1e-5)), samples=(8, 8), tolerance=1e-4)
     assert not r.exact and r.tolerance == 1e-4
     assert r.max_distance <= 1e-4
@@ -236,7 +235,7 @@ def test_bad_surface():
 
 # -- the bulk evaluator matches the kernel -------------------------------------------------
 def _faces_for_evaluator_test():
-    from build123d import Plane, Solid
+    from build123d import Solid
     out = {}
     for name, s in [("sphere", Solid.make_sphere(2)), ("cyl", Solid.make_cylinder(1, 3)),
                     ("cone", Solid.make_cone(2, 1, 3)), ("torus", Solid.make_torus(3, 1))]:
@@ -386,8 +385,9 @@ def test_seeded_and_unseeded_projection_agree():
 
 
 def test_tolerances_argument():
-    from parasurf.analytic.base import Tolerances
     from build123d import Solid
+
+    from parasurf.analytic.base import Tolerances
     shape = Solid.make_sphere(2.0 * (1 + 1e-8))
     assert not cross_check(ps.Sphere(2.0), shape, samples=(8, 8)).passed
     loose = Tolerances(distance=1e-7)
@@ -496,6 +496,7 @@ def test_bounds_follow_the_tolerances_table():
 def test_props_is_one_integrator_with_error_estimates():
     # Closed forms of a sphere of radius 1.5: area 4 pi r^2, volume 4/3 pi r^3.
     from build123d import Solid
+
     from parasurf.kernel import props
     shape = Solid.make_sphere(1.5).wrapped
     p = props.props(shape)

@@ -18,11 +18,12 @@ import numpy as np
 import pytest
 
 import parasurf as ps
-from parasurf.app import pictures as _pictures, pipeline
-from parasurf.errors import KernelError
+from parasurf.app import pictures as _pictures
+from parasurf.app import pipeline
 from parasurf.app.pipeline import UserError
 from parasurf.app.record import PartRecord, Status, decide
 from parasurf.check import CheckReport
+from parasurf.errors import KernelError
 
 R = 2.0
 

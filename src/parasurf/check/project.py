@@ -13,8 +13,8 @@ kernel evaluated: an error of the numpy side can make a distance too large, neve
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 

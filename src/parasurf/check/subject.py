@@ -1,8 +1,9 @@
 """What the cross-check is handed: a B-rep, and what its build says about it."""
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from ..brep.build import BrepBuild, build
 from ..kernel import topo
