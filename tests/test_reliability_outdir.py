@@ -131,6 +131,19 @@ def test_claimed_waits_then_refuses_in_this_process_too(tmp_path):
         pass  # released at the end of the first
 
 
+def test_a_file_system_without_locks_runs_unguarded(tmp_path, monkeypatch):
+    import errno
+
+    def no_locks(fd, op):
+        raise OSError(errno.ENOLCK, os.strerror(errno.ENOLCK))
+
+    monkeypatch.setattr(fcntl, "flock", no_locks)
+    stale = _temporary(tmp_path, ".p.step.abcd1234.part", 60)
+    with outdir.claimed(tmp_path, wait=0) as removed:
+        assert removed == []          # whether a writer holds it cannot be told: it stays
+    assert stale.exists()
+
+
 def test_lock_wait_from_the_environment_is_checked(tmp_path, monkeypatch):
     monkeypatch.setenv("PARASURF_LOCK_WAIT", "soon")
     with pytest.raises(UserError, match="PARASURF_LOCK_WAIT: expected a number of seconds"):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import _thread
 import contextlib
 import datetime
+import errno
 import functools
 import os
 import signal
@@ -41,6 +42,8 @@ LOCK_NAME = ".parasurf.lock"
 LOCK_WAIT = 10.0
 #: seconds between two attempts to take the lock
 _POLL = 0.1
+#: what flock says on a file system that has no locks
+_NO_LOCKS = (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL)
 #: exit status after SIGTERM (128 + 15, as a shell reports a process it ended)
 EXIT_TERMINATED = 128 + signal.SIGTERM
 #: exit status after Ctrl-C (128 + SIGINT)
@@ -87,6 +90,11 @@ def _lock(folder: Path, wait: float) -> int:
                 raise UserError(f"{folder}: the output folder is in use by another parasurf run{_holder(path)}; "
                                 f"waited {wait:g} s (let it finish, or choose another folder with -o)") from None
             time.sleep(_POLL)
+        except OSError as exc:
+            if exc.errno in _NO_LOCKS:
+                return fd  # a file system without locks (some network mounts): the run goes on unguarded
+            os.close(fd)
+            raise UserError(f"{folder}: cannot lock the output folder ({exc.strerror or exc})") from None
         except BaseException:
             os.close(fd)
             raise
@@ -131,7 +139,9 @@ def claimed(folder, wait: float | None = None) -> Iterator[list[Path]]:
     Raises
     ------
     UserError
-        Another run still holds the folder after ``wait`` seconds, or the lock file cannot be made.
+        Another run still holds the folder after ``wait`` seconds, or the lock file cannot be made
+        or locked. On a file system without locks (``ENOLCK``: some network mounts) the run goes
+        on without one.
     """
     if folder is None or fcntl is None:
         yield []

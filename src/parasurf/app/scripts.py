@@ -295,6 +295,8 @@ def probe(paths, time_limit: float = SCRIPT_TIME_LIMIT) -> bool:
         finish within the time limit.
     """
     paths = [Path(p) for p in paths]
+    if not sys.executable:
+        return False  # embedded without an interpreter to start
     try:
         child = _spawn(paths)
     except OSError:
