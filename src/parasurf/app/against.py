@@ -21,16 +21,16 @@ import io
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ..errors import KernelError, UserError
 from .scripts import one_line
 
-__all__ = ["AgainstFiles", "match_files", "add_arguments", "add_operations_argument", "operations_wanted", "attach", "foreign_build", "judged_on_coverage", "IndependentCoverage",
-           "AgainstSummary", "coverage_stage", "operations_stage", "measures_stage", "pictures_stage",
-           "render_coverage", "render_frames", "html_sections", "INDEPENDENT_SAMPLES"]
+__all__ = ["AgainstFiles", "match_files", "add_arguments", "add_operations_argument", "operations_wanted",
+           "attach", "foreign_build", "judged_on_coverage", "IndependentCoverage", "AgainstSummary",
+           "coverage_stage", "operations_stage", "measures_stage", "pictures_stage", "render_coverage",
+           "render_frames", "html_sections", "INDEPENDENT_SAMPLES"]
 
 #: samples of the check measured again by BRepExtrema for a user's B-rep: up to this many covered
 #: and as many not covered, evenly spread

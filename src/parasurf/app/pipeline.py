@@ -27,8 +27,17 @@ import numpy as np
 from ..errors import UserError
 from ..io import atomic
 from ..part import Part
-from .against import (AgainstFiles, attach, coverage_stage, foreign_build, judged_on_coverage, match_files,
-                      measures_stage, operations_stage, pictures_stage)
+from .against import (
+    AgainstFiles,
+    attach,
+    coverage_stage,
+    foreign_build,
+    judged_on_coverage,
+    match_files,
+    measures_stage,
+    operations_stage,
+    pictures_stage,
+)
 from .outdir import claimed
 from .record import BookRow, IndependentSummary, PartRecord, Status
 from .scripts import collect, load_parts, one_line
