@@ -163,9 +163,9 @@ def operations_wanted(command: str, flag: bool | None) -> bool:
 
 def attach(part, files: AgainstFiles | None):
     """``part`` checked against its file of ``files`` (``Part.against``), or as it is when it has none."""
-    path = None if files is None else files.path_for(part.name)
-    if path is None:
+    if files is None or files.path_for(part.name) is None:
         return part
+    path = files.path_for(part.name)
     min_coverage = part.min_coverage if files.min_coverage is None else files.min_coverage
     return dataclasses.replace(part, against=path, min_coverage=min_coverage)
 
@@ -235,7 +235,7 @@ class AgainstSummary:
         the covered samples).
     trimmed : int
         Samples whose foot lay outside its trimmed face (measured again against the faces).
-    independent : IndependentCoverage or None
+    independent : IndependentCoverage
     us, vs : list of float
         The check's sample parameters: the axes of the record's ``coverage_map`` (and of
         ``parasurf.check.sample.sample_params``), so that the samples can be measured again.
@@ -252,7 +252,7 @@ class AgainstSummary:
     covered_rms_distance: float | None
     farthest: float | None
     trimmed: int
-    independent: IndependentCoverage | None = None
+    independent: IndependentCoverage
     us: list = field(default_factory=list)
     vs: list = field(default_factory=list)
 
@@ -313,11 +313,12 @@ def coverage_stage(work) -> None:
         record.coverage_map = np.asarray(cover.mask, dtype=bool).tolist()
     if not foreign:
         return
-    record.against = summary = _summary(work)
-    if summary.independent.disagree:
-        record.problems.append(f"independent coverage ({summary.independent.method}): "
-                               f"{summary.independent.disagree} of {summary.independent.measured} samples lie on "
-                               f"the other side of the bound {cover.bound:.3g} than the check found")
+    record.against = _summary(work)
+    independent = record.against.independent
+    if independent.disagree:
+        record.problems.append(f"independent coverage ({independent.method}): {independent.disagree} of "
+                               f"{independent.measured} samples lie on the other side of the bound "
+                               f"{cover.bound:.3g} than the check found")
 
 
 # ---------------------------------------------------------------------------

@@ -141,7 +141,7 @@ class Coverage:
     rms_distance: float | None
     farthest: float = float("nan")
     trimmed: int = 0
-    mask: np.ndarray = field(default=None, repr=False)
+    mask: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def complete(self) -> bool:
@@ -178,7 +178,8 @@ def trim(feet: Feet, samples: Samples, selection: FaceSelection) -> int:
     ``BRepExtrema_DistShapeShape`` against the compound of the faces honours every trim.
     Returns how many samples were measured again (they are then ``shape_measured``).
     """
-    outside = feet.shape_measured.copy()
+    measured = np.asarray(feet.shape_measured, dtype=bool)   # set by evaluate_feet
+    outside = measured.copy()
     for k in np.unique(feet.face):
         index = np.nonzero(feet.face == k)[0]
         outside[index] |= ~classify.inside_face(feet.faces[k].face, feet.u[index], feet.v[index])
@@ -188,7 +189,8 @@ def trim(feet: Feet, samples: Samples, selection: FaceSelection) -> int:
     whole = selection.compound()
     for i in redo:
         feet.distance[i] = kernel_distance.shape_distance(whole, samples.points[i])
-    feet.shape_measured[redo] = True
+    measured[redo] = True
+    feet.shape_measured = measured
     return int(redo.size)
 
 
