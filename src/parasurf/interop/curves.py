@@ -101,6 +101,18 @@ class CurveInput:
         """True when the library curve is the analytic curve itself (no interpolation)."""
         return self.kind != "spline"
 
+    def arc(self) -> Conic:
+        """The :class:`Conic` of a ``"conic"`` input (every other kind has none)."""
+        if self.conic is None:
+            raise ValueError(f"a {self.kind!r} curve input has no conic")
+        return self.conic
+
+    def bspline_knots(self) -> np.ndarray:
+        """The full knot vector of a ``"bspline"`` input, shape (n + degree + 1,)."""
+        if self.knots is None:
+            raise ValueError(f"a {self.kind!r} curve input has no knot vector")
+        return self.knots
+
     def describe(self) -> str:
         if self.kind == "spline":
             return f"spline through {self.n_points} points of the exact curve"
@@ -115,7 +127,7 @@ class CurveInput:
             return CurveInput(self.kind, self.curve, apply_points(self.points, matrix), self.closed,
                               knots=self.knots, degree=self.degree, weights=self.weights)
         if self.kind == "conic" and is_rigid(matrix):
-            return CurveInput("conic", self.curve, apply_points(self.points, matrix), conic=self.conic.moved(matrix))
+            return CurveInput("conic", self.curve, apply_points(self.points, matrix), conic=self.arc().moved(matrix))
         return None
 
 

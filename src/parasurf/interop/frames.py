@@ -180,7 +180,9 @@ def _lateral_chain(shape, start: np.ndarray, path_points: np.ndarray, tangents: 
     """(edge, forward) from ``start`` along the sweep: at each end the edge advancing most along the path."""
     edges = [e for e in topo.edges(shape, unique=True) if not BRep_Tool.Degenerated_s(e)]
     ends = [_edge_ends(e) for e in edges]
-    chain, used, here = [], set(), start
+    chain: list[tuple[Any, bool]] = []                 # (TopoDS_Edge, forward)
+    used: set[int] = set()
+    here = start
     while len(chain) < len(edges):
         e_local = tangents[int(np.argmin(np.linalg.norm(path_points - here, axis=-1)))]
         best, best_adv, far, forward = None, 0.0, here, True
@@ -212,7 +214,10 @@ class _Track:
 
 
 def _track(chain: list) -> _Track:
-    points, edge, params, adaptors = [], [], [], []
+    points: list[list[float]] = []
+    edge: list[int] = []
+    params: list[float] = []
+    adaptors: list[BRepAdaptor_Curve] = []
     for k, (topo_edge, forward) in enumerate(chain):
         adaptor = BRepAdaptor_Curve(topo_edge)
         us = np.linspace(adaptor.FirstParameter(), adaptor.LastParameter(), _EDGE_SAMPLES)
@@ -257,14 +262,14 @@ def _cut(track: _Track, c: np.ndarray, e: np.ndarray, tol: float) -> np.ndarray:
             found.append(_newton(track.adaptors[k], float(u), (track.params[i], track.params[i + 1]), c, e))
         else:
             found.append(pts[i] + lam * (pts[i + 1] - pts[i]))
-    for i, j in ((0, 1), (-1, -2)):              # one chord beyond either end
-        lam = g[i] / (g[i] - g[j]) if g[i] != g[j] else 0.0      # P = P_i + lam (P_j - P_i)
-        if g[i] * g[j] > 0 and -1.0 <= lam < 0.0:
-            found.append(pts[i] + lam * (pts[j] - pts[i]))
+    for end, inner in ((0, 1), (-1, -2)):        # one chord beyond either end
+        lam = g[end] / (g[end] - g[inner]) if g[end] != g[inner] else 0.0    # P = P_end + lam (P_inner - P_end)
+        if g[end] * g[inner] > 0 and -1.0 <= lam < 0.0:
+            found.append(pts[end] + lam * (pts[inner] - pts[end]))
     if not found:
         return np.full(3, np.nan)
-    found = np.array(found)
-    return found[int(np.argmin(np.linalg.norm(found - c, axis=-1)))]
+    candidates = np.array(found)
+    return candidates[int(np.argmin(np.linalg.norm(candidates - c, axis=-1)))]
 
 
 def _kernel_points(shape, start, c: np.ndarray, e: np.ndarray, size: float) -> np.ndarray:

@@ -76,7 +76,7 @@ class Build123d:
         if spec.kind == "polyline":
             return list(bd.Polyline(*pts, close=spec.closed).edges())
         if spec.kind == "conic":
-            c = spec.conic
+            c = spec.arc()
             plane = bd.Plane(origin=c.center, x_dir=c.x_dir, z_dir=c.normal)
             a0, a1 = _deg(c.t0), _deg(c.t1)
             if c.is_circle:
@@ -86,7 +86,7 @@ class Build123d:
             return [bd.Bezier(*pts)]
         if spec.kind == "bspline":
             weights = None if spec.weights is None else [float(w) for w in spec.weights]
-            return [bd.BSpline(pts, [float(k) for k in spec.knots], spec.degree, weights)]
+            return [bd.BSpline(pts, [float(k) for k in spec.bspline_knots()], spec.degree, weights)]
         return [bd.Spline(*pts, periodic=spec.closed)]
 
     def code(self, spec: CurveInput, name: str) -> str:
@@ -96,7 +96,7 @@ class Build123d:
         if spec.kind == "polyline":
             return f"Polyline({p}{', close=True' if spec.closed else ''})"
         if spec.kind == "conic":
-            c = spec.conic
+            c = spec.arc()
             plane = f"Plane({_tup(c.center)}, {_tup(c.x_dir)}, {_tup(c.normal)})"
             if c.is_circle:
                 return f"Edge.make_circle({_num(c.a)}, {plane}, {_num(_deg(c.t0))}, {_num(_deg(c.t1))})"
@@ -190,7 +190,7 @@ class CadQuery:
         if spec.kind == "polyline":
             return list(cq.Wire.makePolygon(vec, close=spec.closed).Edges())
         if spec.kind == "conic":
-            c = spec.conic
+            c = spec.arc()
             if c.is_circle and np.allclose(c.normal, (0, 0, 1)) and np.allclose(c.x_dir, (1, 0, 0)):
                 return [cq.Edge.makeCircle(c.a, cq.Vector(*c.center), cq.Vector(*c.normal), _deg(c.t0), _deg(c.t1))]
             return [cq.Edge.makeEllipse(c.a, c.b, cq.Vector(*c.center), cq.Vector(*c.normal), cq.Vector(*c.x_dir),
@@ -207,7 +207,7 @@ class CadQuery:
         if spec.kind == "polyline":
             return f"Wire.makePolygon([{p}]{', close=True' if spec.closed else ''})"
         if spec.kind == "conic":
-            c = spec.conic
+            c = spec.arc()
             if c.is_circle and np.allclose(c.normal, (0, 0, 1)) and np.allclose(c.x_dir, (1, 0, 0)):
                 return f"Edge.makeCircle({_num(c.a)}, {_tup(c.center)}, angle1={_num(_deg(c.t0))}, " \
                        f"angle2={_num(_deg(c.t1))})"
@@ -279,4 +279,4 @@ class CadQuery:
 
 
 #: the libraries by name, in report order
-LIBRARIES = {"build123d": Build123d, "cadquery": CadQuery}
+LIBRARIES: dict[str, type[Build123d] | type[CadQuery]] = {"build123d": Build123d, "cadquery": CadQuery}

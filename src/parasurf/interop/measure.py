@@ -83,10 +83,21 @@ def default_figures(shape: Any) -> tuple[float, float | None]:
     return float(surface.Mass()), float(volume.Mass())
 
 
+def _relative_to(value: float, reference: float) -> float:
+    return abs(value - reference) / abs(reference) if reference != 0 else abs(value)
+
+
 def _relative(value: float | None, reference: float | None) -> float | None:
     if value is None or reference is None:
         return None
-    return abs(value - reference) / abs(reference) if reference != 0 else abs(value)
+    return _relative_to(value, reference)
+
+
+def _volume_error(accurate: kernel_props.Props) -> float | None:
+    """Relative error bound of the accurate volume (None without solids: volume and error are None together)."""
+    if accurate.volume is None or accurate.volume_error is None:
+        return None
+    return _relative_to(accurate.volume + accurate.volume_error, accurate.volume)
 
 
 def measure(shape: Any, *, accurate: kernel_props.Props | None = None) -> Measures:
@@ -115,14 +126,14 @@ def measure(shape: Any, *, accurate: kernel_props.Props | None = None) -> Measur
     if accurate is None:
         accurate = kernel_props.props(shape)
     area, volume = default_figures(shape)
-    area_off = _relative(area, accurate.area)
+    area_off = _relative_to(area, accurate.area)
     volume_off = _relative(volume, accurate.volume)
     off = bool(area_off > DEFAULT_OFF or (volume_off is not None and volume_off > DEFAULT_OFF))
+    cx, cy, cz = accurate.centroid
     return Measures(
         area=float(accurate.area), volume=None if accurate.volume is None else float(accurate.volume),
-        centroid=tuple(float(c) for c in accurate.centroid),
-        area_error=float(_relative(accurate.area + accurate.area_error, accurate.area)),
-        volume_error=_relative(None if accurate.volume_error is None else accurate.volume + accurate.volume_error,
-                               accurate.volume),
+        centroid=(float(cx), float(cy), float(cz)),
+        area_error=float(_relative_to(accurate.area + accurate.area_error, accurate.area)),
+        volume_error=_volume_error(accurate),
         default_area=area, default_volume=volume, default_area_off=float(area_off), default_volume_off=volume_off,
         default_off=off)

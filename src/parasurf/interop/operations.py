@@ -237,7 +237,8 @@ def _ends(curve) -> np.ndarray:
 
 def _curve_closed(curve) -> bool:
     ends = _ends(curve)
-    size = _size_of(curve.evaluate(np.linspace(*curve.domain, 65)))
+    lo, hi = curve.domain
+    size = _size_of(curve.evaluate(np.linspace(lo, hi, 65)))
     return bool(np.linalg.norm(ends[1] - ends[0]) <= DEFAULT_TOLERANCES.distance * max(size, 1e-300))
 
 
@@ -394,7 +395,8 @@ def _volumes(op: Operation, report, volume_ref: float | None) -> tuple[float | N
     if not topo.count(shape, "solid"):
         return None, None, []
     volume = measure(shape).volume
-    if volume_ref is None or not volume_ref > 0:
+    # volume is None only without solids, ruled out above
+    if volume is None or volume_ref is None or not volume_ref > 0:
         return volume, None, []
     err = abs(volume - volume_ref) / volume_ref
     bound = report.bounds["volume_rel"]
