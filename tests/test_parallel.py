@@ -80,6 +80,22 @@ def test_tasks_number_parts_within_their_script(tmp_path):
     assert pickle.loads(pickle.dumps(tasks)) == tasks
 
 
+def test_longest_parts_are_handed_out_first(tmp_path):
+    tasks = parallel.tasks_of([(tmp_path / "a.py", types.SimpleNamespace(name=n)) for n in "pqrst"])
+    seconds = {"p": 1.0, "q": 30.0, "s": 5.0, "t": 5.0}
+    # r has no earlier time: first; then by earlier seconds, longest first, ties in their own order
+    assert [t.name for t in parallel.longest_first(tasks, seconds)] == ["r", "q", "s", "t", "p"]
+    assert parallel.longest_first(tasks, {}) == tasks
+
+
+def test_earlier_seconds_come_from_the_folders_report(tmp_path):
+    assert pipeline._previous_seconds(None) == {} and pipeline._previous_seconds(tmp_path) == {}
+    (tmp_path / "report.json").write_text('{"parts": [{"name": "a", "timings": {"total": 2.5}}]}')
+    assert pipeline._previous_seconds(tmp_path) == {"a": 2.5}
+    (tmp_path / "report.json").write_text('{"parts": [{"name": "a"}]}')   # an older schema: no timings
+    assert pipeline._previous_seconds(tmp_path) == {}
+
+
 def test_default_jobs_is_every_core_of_the_process():
     import os
 
@@ -175,6 +191,19 @@ def test_a_worker_that_dies_fails_its_part_alone(tmp_path):
     assert [p["status"] for p in parts] == ["passed", "failed", "passed", "passed", "passed"]
     assert parts[1]["reason"] == "the worker process died (signal SIGKILL) while processing the part"
     assert report["summary"]["failed"] == 1 and not report["summary"]["ok"]
+
+
+@pytest.mark.slow
+def test_an_unwritable_folder_stops_the_run_and_its_workers(tmp_path):
+    # The pictures folder cannot be made (a file is in the way): the folder's error, as in a serial run.
+    import multiprocessing
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "pictures").write_text("in the way\n")
+    with pytest.raises(UserError, match="cannot write"):
+        pipeline.run([family(tmp_path, 4)], out, formats=("stl",), samples=(8, 8), jobs=2)
+    assert multiprocessing.active_children() == []
 
 
 # ---------------------------------------------------------------------------

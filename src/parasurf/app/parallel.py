@@ -13,6 +13,7 @@ replaced, and that part alone is reported failed with the signal or exit code. T
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sys
@@ -26,7 +27,8 @@ from typing import Any
 
 from .record import PartRecord
 
-__all__ = ["Task", "Options", "Outcome", "default_jobs", "tasks_of", "process_task", "run_in_processes", "START_METHOD"]
+__all__ = ["Task", "Options", "Outcome", "default_jobs", "tasks_of", "longest_first", "process_task",
+           "run_in_processes", "START_METHOD"]
 
 #: how worker processes are started (see the module docstring; measured in benchmarks/bench_parallel.py)
 START_METHOD = "spawn"
@@ -92,6 +94,16 @@ def tasks_of(pairs: Iterable[tuple[Path, Any]]) -> list[Task]:
         position = seen[path] = seen.get(path, -1) + 1
         tasks.append(Task(index, path, str(script), position, part.name))
     return tasks
+
+
+def longest_first(tasks: list[Task], seconds: dict[str, float]) -> list[Task]:
+    """The order to hand the tasks out in: the longest first, by an earlier run's ``seconds`` per part name.
+
+    A long part handed out last keeps one worker busy after the others have finished; parts with no
+    earlier time come first of all (they may be long), in their own order. The report keeps the
+    tasks' order (``Task.index``) whatever the order they ran in.
+    """
+    return sorted(tasks, key=lambda t: (t.name in seconds, -seconds.get(t.name, 0.0), t.index))
 
 
 # ---------------------------------------------------------------------------
@@ -238,12 +250,12 @@ class _Worker:
         return self.process.is_alive()
 
     def stop(self) -> None:
-        """Ask it to finish; a worker that does not is terminated (``kill`` is the last resort)."""
-        try:
-            self.conn.send(None)
-        except OSError:
-            pass
-        self.process.join(2)
+        """Ask an idle worker to finish, terminate a busy one (the run is stopping early); ``kill`` is the
+        last resort."""
+        if self.task is None:
+            with contextlib.suppress(OSError):
+                self.conn.send(None)
+            self.process.join(2)
         if self.process.is_alive():
             self.process.terminate()
             self.process.join(2)

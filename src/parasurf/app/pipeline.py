@@ -13,6 +13,7 @@ an unwritable output folder) are :class:`UserError` raised *before* anything is 
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import sys
 import tempfile
@@ -707,7 +708,7 @@ def _process_in_workers(pairs, outdir, bar: Progress, *, jobs: int, scheduler, *
     """
     from . import parallel
 
-    tasks = parallel.tasks_of(pairs)
+    tasks = parallel.longest_first(parallel.tasks_of(pairs), _previous_seconds(outdir))
     records: list = [None] * len(tasks)
     settings = parallel.Options(outdir=None if outdir is None else str(outdir.resolve()), **options)
 
@@ -734,6 +735,17 @@ def _process_in_workers(pairs, outdir, bar: Progress, *, jobs: int, scheduler, *
     finally:
         bar.close()
     return records
+
+
+def _previous_seconds(outdir) -> dict[str, float]:
+    """Seconds per part name in the report an earlier run left in ``outdir`` (none readable: empty)."""
+    if outdir is None:
+        return {}
+    try:
+        parts = json.loads((Path(outdir) / "report.json").read_text(encoding="utf-8"))["parts"]
+        return {str(p["name"]): float(p["timings"]["total"]) for p in parts}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
 
 
 def _jobs(jobs) -> int:
