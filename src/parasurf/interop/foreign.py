@@ -189,7 +189,7 @@ def foreign_shape(obj: Any, product: str | None = None, *, name: str = "shape") 
     Examples
     --------
     >>> import build123d as bd
-    >>> foreign_shape(bd.Box(1, 2, 3)).describe()
+    >>> foreign_shape(bd.Solid.make_box(1, 2, 3)).describe()
     'build123d solid'
     """
     try:
