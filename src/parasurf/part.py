@@ -291,7 +291,8 @@ class Part:
         it, or half on each side.
     against : str, os.PathLike or shape, optional
         The user's own B-rep to check instead of parasurf's build: a STEP file (``.step``,
-        ``.stp``; made absolute; of several products, the one named as the part) or a
+        ``.stp``; a relative path is taken from the working folder and made absolute; of
+        several products, the one named as the part) or a
         build123d, CadQuery or OCP shape (``parasurf check --against`` sets it from the command line).
     min_coverage : float, optional
         With ``against``: the share of the samples the B-rep must carry, in (0, 1]; below 1 the
