@@ -720,7 +720,8 @@ def _process_in_workers(pairs, outdir, bar: Progress, *, jobs: int, scheduler, *
         if record is None:
             record = failed_record(part, script, options["unit"], outcome.crashed, outdir)
         records[outcome.index] = record
-        bar.advance(part.name, record.status)
+        # the part's own seconds: since begin() would count the time it waited for a worker
+        bar.advance(part.name, record.status, record.timings.get("total"))
 
     def started(task) -> None:
         bar.begin(task.name)
