@@ -109,6 +109,10 @@ def _complete(path: Path) -> None:
                 assert (path.parent / rel).is_file(), rel
     elif path.name == "report.html":
         assert data.rstrip().endswith(b"</html>"), path
+    elif path.suffix == ".svg":      # flat patterns of developable parts
+        assert data.rstrip().endswith(b"</svg>"), path
+    elif path.suffix == ".dxf":
+        assert data.split()[-1] == b"EOF", path
     else:
         assert path.name == outdir.LOCK_NAME, f"unexpected file {path}"
 
