@@ -17,5 +17,5 @@ from .frames import FrameDiagnosis, frame_diagnosis
 from .measure import Measures, measure
 from .operations import InputRecord, Operation, check_operations, operations
 
-__all__ = ["to_cadquery", "ForeignShape", "foreign_shape", "FrameDiagnosis", "frame_diagnosis", "Measures", "measure", "InputRecord", "Operation",
-           "check_operations", "operations"]
+__all__ = ["to_cadquery", "ForeignShape", "foreign_shape", "FrameDiagnosis", "frame_diagnosis", "Measures",
+           "measure", "InputRecord", "Operation", "check_operations", "operations"]
