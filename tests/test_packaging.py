@@ -55,6 +55,14 @@ def test_wheel_ships_the_examples_and_the_gallery_finds_them(wheel_site, tmp_pat
     assert json.loads(res.stdout)["parts"][0]["passed"] is True
 
 
+def test_every_package_is_in_the_wheel_list():
+    with open(REPO / "pyproject.toml", "rb") as fh:
+        listed = set(tomllib.load(fh)["tool"]["setuptools"]["packages"])
+    src = REPO / "src"
+    found = {".".join(init.parent.relative_to(src).parts) for init in src.rglob("__init__.py")}
+    assert found | {"parasurf.examples"} == listed
+
+
 def test_version_is_written_once():
     import parasurf
 
