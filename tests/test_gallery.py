@@ -209,9 +209,14 @@ def test_report_html_in_headless_browser(gallery, tmp_path):
     text = dom.stdout.decode("utf-8", errors="replace")
     for p in report["parts"]:
         assert f'id="{p["name"]}"' in text, p["name"]
-    n_img = text.count("<img ")
-    assert n_img == 3 * len(report["parts"])
-    assert text.count('src="data:image/png;base64,') == n_img
+    # Every picture report.json names is inlined: each part's PNGs (surface, deviation, types, and a
+    # frame plot or coverage map where it has one) and the SVG of each flat pattern.
+    pngs = sum(len(p.get("pictures") or {}) for p in report["parts"])
+    svgs = sum(len((p.get("flat") or {}).get("patterns") or []) for p in report["parts"])
+    assert pngs >= 3 * len(report["parts"])
+    assert text.count('src="data:image/png;base64,') == pngs
+    assert text.count('src="data:image/svg+xml;base64,') == svgs
+    assert text.count("<img ") == pngs + svgs
 
 
 def test_step_conversions_are_reported(gallery):
