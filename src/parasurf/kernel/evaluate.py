@@ -120,8 +120,9 @@ class _BSplineSurfaceEval:
         nu, nv = s.NbUPoles(), s.NbVPoles()
         self.poles = np.array([[convert.xyz(s.Pole(i, j)) for j in range(1, nv + 1)] for i in range(1, nu + 1)])
         if rational:
-            self.weights = np.array([[s.Weight(i, j) for j in range(1, nv + 1)] for i in range(1, nu + 1)])
-            self.hom = np.concatenate([self.poles * self.weights[..., None], self.weights[..., None]], axis=-1)
+            weights = np.array([[s.Weight(i, j) for j in range(1, nv + 1)] for i in range(1, nu + 1)])
+            self.weights: np.ndarray | None = weights
+            self.hom = np.concatenate([self.poles * weights[..., None], weights[..., None]], axis=-1)
         else:
             self.weights = None
             self.hom = self.poles
@@ -290,6 +291,25 @@ class FaceGeom:
     breaks: tuple[list, list] = ([], [])
     _grid: tuple | None = field(default=None, repr=False)
     _integrals: tuple | None = field(default=None, repr=False)
+
+    def derivatives(self, u: np.ndarray, v: np.ndarray, nder: int) -> list[np.ndarray]:
+        """``evaluate(u, v, nder)``: S and its derivatives at (N,) parameters, each (N, 3).
+
+        Raises ValueError on a face without numpy evaluation (``evaluate`` None): callers
+        check ``evaluate`` and take the kernel's projection for those.
+        """
+        if self.evaluate is None:
+            raise ValueError(f"no numpy evaluation of this {self.kind} face")
+        return self.evaluate(u, v, nder)
+
+    def foot_params(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``foot(points)``: closed-form foot-point parameters (U, V), each (N,), of (N, 3) points.
+
+        Raises ValueError on a face without a closed form (``foot`` None).
+        """
+        if self.foot is None:
+            raise ValueError(f"no closed-form foot point on this {self.kind} face")
+        return self.foot(points)
 
 
 @dataclass(frozen=True)

@@ -51,9 +51,9 @@ def _set_values(cvals: dict[str, str], ivals: dict[str, int]) -> None:
     for k, v in cvals.items():
         if not Interface_Static.SetCVal_s(k, v):
             raise KernelError("Interface_Static", f"{k} = {v!r} was refused")
-    for k, v in ivals.items():
-        if not Interface_Static.SetIVal_s(k, int(v)):
-            raise KernelError("Interface_Static", f"{k} = {v!r} was refused")
+    for name, number in ivals.items():
+        if not Interface_Static.SetIVal_s(name, int(number)):
+            raise KernelError("Interface_Static", f"{name} = {number!r} was refused")
 
 
 @contextlib.contextmanager
@@ -224,7 +224,8 @@ def _color(label, shape, color_tool) -> tuple[float, float, float] | None:
             or any(color_tool.GetColor(f, surf, qc) or color_tool.GetColor(f, gen, qc)
                    for f in [shape, *topo.entities(shape, "solid"), *topo.entities(shape, "shell"),
                              *topo.faces(shape)])):
-        return tuple(float(c) for c in qc.Values(Quantity_TypeOfColor.Quantity_TOC_sRGB))
+        red, green, blue = (float(c) for c in qc.Values(Quantity_TypeOfColor.Quantity_TOC_sRGB))
+        return red, green, blue
     return None
 
 

@@ -63,7 +63,7 @@ def _face_grid(fg: FaceGeom, n: int = 65):
         umin, umax, vmin, vmax = fg.bounds
         us, vs = np.linspace(umin, umax, n), np.linspace(vmin, vmax, n)
         UU, VV = np.meshgrid(us, vs, indexing="ij")
-        pts = fg.evaluate(UU.ravel(), VV.ravel(), 0)[0]
+        pts = fg.derivatives(UU.ravel(), VV.ravel(), 0)[0]
         fg._grid = (cKDTree(pts), UU.ravel(), VV.ravel())
     return fg._grid
 
@@ -83,7 +83,7 @@ def _grid_restarts(fg: FaceGeom, p: np.ndarray, r: np.ndarray, size: float):
     if not doubt.size:
         return doubt, np.empty(0), np.empty(0)
     ug, vg = _grid_seeds(fg, p[doubt])
-    d_grid = np.linalg.norm(fg.evaluate(ug, vg, 0)[0] - p[doubt], axis=-1)
+    d_grid = np.linalg.norm(fg.derivatives(ug, vg, 0)[0] - p[doubt], axis=-1)
     nearer = d_grid < d_seed[doubt]
     return doubt[nearer], ug[nearer], vg[nearer]
 
@@ -136,9 +136,9 @@ def _on_boundary(fg: FaceGeom, U: np.ndarray, V: np.ndarray) -> np.ndarray:
 
 def _closed_form(fg: FaceGeom, P: np.ndarray):
     """:func:`project` on an elementary surface: the foot in closed form."""
-    U, V = fg.foot(P)
+    U, V = fg.foot_params(P)
     U, V, clipped = _wrap_clip(fg, U, V)
-    S = fg.evaluate(U, V, 0)[0]
+    S = fg.derivatives(U, V, 0)[0]
     return U, V, np.linalg.norm(P - S, axis=-1), clipped, np.ones(P.shape[0], dtype=bool)
 
 
@@ -180,7 +180,7 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
         if active.size == 0:
             break
         u, v, p = U[active], V[active], P[active]
-        derivs = fg.evaluate(u, v, 2)
+        derivs = fg.derivatives(u, v, 2)
         restart = np.empty(0, dtype=int)
         if grid_pending:
             grid_pending = False
@@ -205,7 +205,7 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
     U, V, clipped = _wrap_clip(fg, U, V)
     rest = np.nonzero(~converged)[0]
     if rest.size:
-        S_final[rest] = fg.evaluate(U[rest], V[rest], 0)[0]
+        S_final[rest] = fg.derivatives(U[rest], V[rest], 0)[0]
     return U, V, np.linalg.norm(P - S_final, axis=-1), clipped | _on_boundary(fg, U, V), converged
 
 

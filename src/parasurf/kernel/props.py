@@ -332,7 +332,7 @@ def _flux_term(face, geometry: evaluate.FaceGeom, centre: np.ndarray) -> tuple[f
     sign = -1.0 if face.Orientation() == TopAbs_REVERSED else 1.0
     if geometry.kind == "plane":
         u, v = np.array([geometry.bounds[0]]), np.array([geometry.bounds[2]])
-        point, d_u, d_v = geometry.evaluate(u, v, 1)
+        point, d_u, d_v = geometry.derivatives(u, v, 1)
         term = sign * float((point[0] - centre) @ np.cross(d_u[0], d_v[0])) * _plain_area(geometry.face, PLANE_EPS)
         return term, PLANE_EPS * abs(term)
     integrals = _quadrature(geometry)
@@ -372,14 +372,17 @@ def solid_volume(solid, known=(), reference: float | None = None) -> SolidVolume
         error += term[1]
     volume = total / 3.0
     if reference is None:
-        reference = _spanwise(solid).volume
+        reference = _spanwise_volume(solid).volume
     if not abs(volume - reference) <= VOLUME_SANITY * abs(reference):
         return _spanwise_volume(solid)
     return SolidVolume(volume, "quadrature", error / 3.0)
 
 
 def _spanwise_volume(solid) -> SolidVolume:
+    """:func:`_spanwise` of one solid: its volume and the volume's change, never None on a solid."""
     pieces = _spanwise(solid)
+    if pieces.volume is None or pieces.volume_change is None:
+        raise KernelError("BRepGProp.VolumeProperties", "no volume for a solid")
     return SolidVolume(pieces.volume, pieces.method, pieces.volume_change)
 
 
