@@ -148,11 +148,22 @@ def test_inside_out_solid_is_reversed():
     assert any("inside out" in n for n in notes)
 
 
-def test_kernel_failure_inside_build_is_kernel_error():
-    # offsetting a unit cylinder inward by more than its radius: the kernel's result does not
-    # pass BRepCheck_Analyzer, which build() reports instead of returning it
-    with pytest.raises(KernelError, match="BRepCheck_Analyzer reports the result invalid"):
+def test_thickness_beyond_the_curvature_radius_is_refused_before_the_kernel():
+    # a unit cylinder's normal points to the axis: a wall of 1.5 inward would pass the axis (the
+    # offset sheet folds where 1 - k tau = 0); refused by solid_measures' own check, naming its limit
+    with pytest.raises(ValueError, match=r"thickness: expected at most 1 on side 'outside'"):
         build(ps.Cylinder(1.0, 2.0), thickness=1.5)
+    with pytest.raises(ValueError, match=r"thickness: expected at most 2 on side 'both'"):
+        build(ps.Cylinder(1.0, 2.0), thickness=2.5, side="both")
+    with pytest.raises(ValueError, match="side: expected one of 'outside', 'inside', 'both'"):
+        build(ps.Cylinder(1.0, 2.0), thickness=0.1, side="middle")
+
+
+def test_thickened_sheet_with_a_crease_is_refused():
+    # a square tube has creases along its corners: Steiner's formula (and the wall) needs a continuous normal
+    square = ps.Polyline([[0, 0, 0], [0, 2, 0], [0, 2, 2], [0, 0, 2]], closed=True)
+    with pytest.raises(ValueError, match="thickness: the sheet has a crease"):
+        build(ps.Sweep.translation(square, [5, 0, 0]), thickness=0.1)
 
 
 def test_solid_true_on_a_loft_between_non_planar_closed_sections():

@@ -8,8 +8,10 @@ not-a-knot), so the B-spline's parameter *is* the analytic one and the parametri
 |Q - S| -- an upper bound of the distance between the two -- is measured directly: at the
 quarter points of every interval between nodes, where interpolation errs most, then once more
 at the eighth points before the fit is accepted. Intervals whose error exceeds half the
-tolerance (or whose normal / slope error exceeds half its bound) are bisected, and only those:
-a sweep along a path that bends sharply in one place refines there, not everywhere. Every fit
+tolerance (or whose normal / slope error exceeds half its bound) are cut, and only those, into
+as many parts as the error's ratio to the bound asks for at the interpolant's order of
+convergence: a sweep along a path that bends sharply in one place refines there, not
+everywhere. Interpolation is quintic (h^6) except along straight directions. Every fit
 records its measured deviations, its node count and the time it took.
 """
 from __future__ import annotations
@@ -25,10 +27,12 @@ from ..analytic import basis
 from ..errors import KernelError
 from ..kernel import convert, guard
 
-__all__ = ["CurveFit", "Fit", "fit_curves", "fit_grid", "fit_patch", "MARGIN"]
+__all__ = ["CurveFit", "Fit", "fit_curves", "fit_grid", "fit_patch", "MARGIN", "DEGREE"]
 
 #: a fit aims at this fraction of its tolerance, so that points between the measured ones stay within it
 MARGIN = 0.5
+#: the degree of the interpolating splines (except along straight directions: 1)
+DEGREE = 5
 #: the first check points (where cubic interpolation errs most) and the final, staggered ones
 _CHECK = (0.25, 0.5, 0.75)
 _VERIFY = (0.125, 0.375, 0.625, 0.875)
@@ -54,9 +58,18 @@ def _between(x: np.ndarray, fractions) -> np.ndarray:
     return x[:-1, None] + np.diff(x)[:, None] * np.asarray(fractions)[None, :]
 
 
-def _bisect(x: np.ndarray, bad: np.ndarray) -> np.ndarray:
-    """The nodes x with the midpoint of every interval flagged in ``bad`` (len(x) - 1,) added."""
-    return np.sort(np.concatenate([x, 0.5 * (x[:-1] + x[1:])[bad]]))
+def _pieces(ratio: np.ndarray, order: int) -> np.ndarray:
+    """Sub-intervals per interval for errors ``ratio`` times their bound, converging as h^order:
+    (ratio)^(1/order) of them (at least 2 where the bound is exceeded, at most 16; 1 elsewhere)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = np.ceil(np.maximum(ratio, 1.0) ** (1.0 / order) * 1.05)
+    return np.where(ratio > 1.0, np.clip(k, 2, 16), 1).astype(int)
+
+
+def _subdivide(x: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The nodes x with interval i cut into k[i] equal parts."""
+    extra = [x[i] + (x[i + 1] - x[i]) * np.arange(1, k[i]) / k[i] for i in np.flatnonzero(k > 1)]
+    return np.sort(np.concatenate([x] + extra))
 
 
 # -- curves (a family of them, sharing one knot vector) --------------------------------------
@@ -109,7 +122,7 @@ def _curve_errors(f, x, knots, coef, k, fractions, with_slopes):
 
 
 def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: float | None = None,
-               degree: int = 3, start: int = 9, max_nodes: int = 4097) -> CurveFit:
+               degree: int = DEGREE, start: int = 9, max_nodes: int = 4097) -> CurveFit:
     """Interpolating B-splines of the curves ``f`` over [lo, hi], within ``tol`` (and ``slope_tol``).
 
     Parameters
@@ -124,7 +137,8 @@ def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: floa
     slope_tol : float, optional
         Bound on |f' - S'|; needs the slopes.
     degree : int
-        1 where f is linear in x (two nodes are exact), else 3.
+        1 where f is linear in x (two nodes are exact), else 3 or 5 (the default: quintic
+        interpolation converges as h^6, needing far fewer nodes at tight tolerances).
 
     Returns
     -------
@@ -143,10 +157,10 @@ def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: floa
         values, _ = f(x)
         knots, coef, k = _interp(x, values, degree, 0)
         err, serr = _curve_errors(f, x, knots, coef, k, _VERIFY if verified else _CHECK, with_slopes)
-        bad = err > MARGIN * tol
+        cuts = _pieces(err / (MARGIN * tol), k + 1)
         if with_slopes:
-            bad |= serr > MARGIN * slope_tol
-        if not bad.any():
+            cuts = np.maximum(cuts, _pieces(serr / (MARGIN * slope_tol), k))
+        if not (cuts > 1).any():
             if verified:
                 break
             verified = True
@@ -155,7 +169,7 @@ def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: floa
         if len(x) >= max_nodes or degree == 1:
             raise KernelError("fit_curves", f"could not fit within {tol:.3g} (deviation {err.max():.3g} "
                                             f"at {len(x)} nodes)")
-        x = _bisect(x, bad)
+        x = _subdivide(x, cuts)
     final, fslope = _curve_errors(f, x, knots, coef, k, _CHECK, with_slopes)
     return CurveFit(knots, coef, k, float(max(err.max(), final.max())), float(max(serr.max(), fslope.max())),
                     len(x), time.perf_counter() - clock)
@@ -214,21 +228,22 @@ class _Grid:
                                        convert.array1_int(um), convert.array1_int(vm), self.ku, self.kv)
 
 
-def _marks(err: np.ndarray, um, vm, grid: _Grid, bound: float):
-    """Which u and v intervals to bisect: where the error between u nodes (on the v node lines)
-    or between v nodes exceeds ``bound``; a cell bad in neither line set bisects both."""
+def _ratios(err: np.ndarray, um, vm, grid: _Grid, bound: float):
+    """Per u and v interval, the largest error (times 1 / bound) between its nodes: on the v node
+    lines between u nodes and vice versa; a cell over the bound in neither gives its error to both."""
     on_u, on_v = np.isin(um, grid.us), np.isin(vm, grid.vs)
     iu = np.clip(np.searchsorted(grid.us, um, side="right") - 1, 0, len(grid.us) - 2)
     iv = np.clip(np.searchsorted(grid.vs, vm, side="right") - 1, 0, len(grid.vs) - 2)
-    mark_u = np.zeros(len(grid.us) - 1, bool)
-    mark_v = np.zeros(len(grid.vs) - 1, bool)
-    np.logical_or.at(mark_u, iu[~on_u], (err[~on_u][:, on_v] > bound).any(axis=1))
-    np.logical_or.at(mark_v, iv[~on_v], (err[on_u][:, ~on_v] > bound).any(axis=0))
-    rows, cols = np.nonzero(err > bound)
-    lone = ~mark_u[iu[rows]] & ~mark_v[iv[cols]]
-    mark_u[iu[rows[lone]]] = True
-    mark_v[iv[cols[lone]]] = True
-    return mark_u, mark_v
+    r = err / bound
+    ratio_u = np.zeros(len(grid.us) - 1)
+    ratio_v = np.zeros(len(grid.vs) - 1)
+    np.maximum.at(ratio_u, iu[~on_u], r[~on_u][:, on_v].max(axis=1))
+    np.maximum.at(ratio_v, iv[~on_v], r[on_u][:, ~on_v].max(axis=0))
+    rows, cols = np.nonzero(r > 1.0)
+    lone = (ratio_u[iu[rows]] <= 1.0) & (ratio_v[iv[cols]] <= 1.0)
+    np.maximum.at(ratio_u, iu[rows[lone]], r[rows[lone], cols[lone]])
+    np.maximum.at(ratio_v, iv[cols[lone]], r[rows[lone], cols[lone]])
+    return ratio_u, ratio_v
 
 
 def _surface_errors(points, normals, grid: _Grid, fractions):
@@ -244,7 +259,18 @@ def _surface_errors(points, normals, grid: _Grid, fractions):
     return um, vm, err, np.nan_to_num(angle, nan=0.0)
 
 
-def fit_grid(points: Callable, u_range, v_range, *, degree_u: int, degree_v: int, tol: float,
+def _cuts(err, angle, um, vm, grid: _Grid, tol: float, angle_tol: float | None):
+    """Sub-intervals per u and v interval from the distance errors (order degree + 1) and the
+    normal angles (order degree)."""
+    ru, rv = _ratios(err, um, vm, grid, MARGIN * tol)
+    cut_u, cut_v = _pieces(ru, grid.ku + 1), _pieces(rv, grid.kv + 1)
+    if angle is not None:
+        au, av = _ratios(angle, um, vm, grid, MARGIN * angle_tol)
+        cut_u, cut_v = np.maximum(cut_u, _pieces(au, grid.ku)), np.maximum(cut_v, _pieces(av, grid.kv))
+    return cut_u, cut_v
+
+
+def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degree_v: int = DEGREE, tol: float,
              normals: Callable | None = None, angle_tol: float | None = None, start=(9, 9),
              max_samples: int = 1025) -> Fit:
     """Interpolating B-spline surface of ``points(us, vs) -> (nu, nv, 3)`` over the rectangle within ``tol``.
@@ -256,7 +282,7 @@ def fit_grid(points: Callable, u_range, v_range, *, degree_u: int, degree_v: int
     u_range, v_range : (float, float)
         A smooth patch of the domain (no kinks inside).
     degree_u, degree_v : int
-        1 where the surface is linear in that parameter (two nodes are exact), else 3.
+        1 where the surface is linear in that parameter (two nodes are exact), else 3 or 5 (the default).
     tol : float
         Bound on the parametric deviation (absolute); the fit aims at ``MARGIN`` of it.
     normals, angle_tol : callable and float, optional
@@ -271,22 +297,19 @@ def fit_grid(points: Callable, u_range, v_range, *, degree_u: int, degree_v: int
         grid = _Grid.interpolate(points, us, vs, degree_u, degree_v)
         um, vm, err, angle = _surface_errors(points, normals if angle_tol else None, grid,
                                              _VERIFY if verified else _CHECK)
-        mark_u, mark_v = _marks(err, um, vm, grid, MARGIN * tol)
-        if angle is not None:
-            au, av = _marks(angle, um, vm, grid, MARGIN * angle_tol)
-            mark_u, mark_v = mark_u | au, mark_v | av
-        mark_u &= degree_u != 1
-        mark_v &= degree_v != 1
-        if not (mark_u.any() or mark_v.any()):
+        cut_u, cut_v = _cuts(err, angle, um, vm, grid, tol, angle_tol)
+        cut_u[:] = 1 if degree_u == 1 else cut_u
+        cut_v[:] = 1 if degree_v == 1 else cut_v
+        if not ((cut_u > 1).any() or (cut_v > 1).any()):
             if verified:
                 break
             verified = True
             continue
         verified = False
-        if len(us) + mark_u.sum() > max_samples or len(vs) + mark_v.sum() > max_samples:
+        if len(us) + (cut_u - 1).sum() > max_samples or len(vs) + (cut_v - 1).sum() > max_samples:
             raise KernelError("fit_patch", f"could not fit within {tol:.3g} (deviation {err.max():.3g} at "
                                            f"{len(us)} x {len(vs)} samples)")
-        us, vs = _bisect(us, mark_u), _bisect(vs, mark_v)
+        us, vs = _subdivide(us, cut_u), _subdivide(vs, cut_v)
     _, _, first, first_angle = _surface_errors(points, normals if angle_tol else None, grid, _CHECK)
     worst_angle = 0.0 if angle is None else float(max(angle.max(), first_angle.max()))
     return Fit(grid.geom(), float(max(err.max(), first.max())), (len(us), len(vs)), worst_angle,
@@ -309,7 +332,7 @@ def surface_normals(surface) -> Callable:
     return normals
 
 
-def fit_patch(surface, u_range, v_range, *, degree_u: int, degree_v: int, tol: float,
+def fit_patch(surface, u_range, v_range, *, degree_u: int = DEGREE, degree_v: int = DEGREE, tol: float,
               angle_tol: float | None = None, start=(9, 9), max_samples: int = 1025) -> Fit:
     """:func:`fit_grid` of an analytic surface over ``u_range x v_range`` (its own points and normals)."""
     return fit_grid(surface_points(surface), u_range, v_range, degree_u=degree_u, degree_v=degree_v, tol=tol,

@@ -139,7 +139,7 @@ def construct(surface, request: Request) -> Built:
     """The B-rep of ``surface``; the fallback fits a bicubic B-spline to a surface without a builder."""
     make_solid(surface, request)
     tol = request.tolerance
-    fitted = fit.fit_patch(surface, *surface.domain, degree_u=3, degree_v=3, tol=tol,
+    fitted = fit.fit_patch(surface, *surface.domain, tol=tol,
                            angle_tol=request.angle_bound(tol))
     (u0, u1), (v0, v1) = surface.domain
     return Built(make.face_from_surface(fitted.geom, 1e-7), False, float(tol), "fitted", identity_param,

@@ -20,7 +20,7 @@ from ..errors import KernelError
 from ..kernel import convert, guard
 from . import make
 
-__all__ = ["Patch", "cap", "ruled_between", "read_curve", "compatible", "c0_breaks"]
+__all__ = ["Patch", "cap", "ruled_between", "read_curve", "compatible", "c0_breaks", "DifferentWeights"]
 
 
 @dataclass
@@ -128,6 +128,10 @@ def c0_breaks(g, closed: bool) -> np.ndarray:
     return np.r_[v0, inner, v1]
 
 
+class DifferentWeights(KernelError):
+    """Two curves whose weight functions differ: (1 - s) c0 + s c1 is no NURBS with their poles as rows."""
+
+
 def ruled_between(c0: Geom_BSplineCurve, c1: Geom_BSplineCurve):
     """The ruled B-spline surface (1 - s) c0(x) + s c1(x), degree 1 in U = s, exact: the curves share
     their parameter range and are brought to one degree and knot vector (degree elevation and knot
@@ -136,7 +140,7 @@ def ruled_between(c0: Geom_BSplineCurve, c1: Geom_BSplineCurve):
     p0, w0, knots, degree = read_curve(a)
     p1, w1, _, _ = read_curve(b)
     if not np.allclose(w0, w1, rtol=1e-12, atol=0.0):
-        raise KernelError("ruled_between", "the two curves have different weights; no exact ruled NURBS joins them")
+        raise DifferentWeights("ruled_between", "the two curves have different weights; no exact ruled NURBS joins them")
     uk, um = convert.knots_and_mults(knots)
     args = (convert.array1_real([0.0, 1.0]), convert.array1_real(uk), convert.array1_int([2, 2]),
             convert.array1_int(um), 1, int(degree))
@@ -149,4 +153,7 @@ def ruled_between(c0: Geom_BSplineCurve, c1: Geom_BSplineCurve):
 
 def _copy(c: Geom_BSplineCurve) -> Geom_BSplineCurve:
     with guard.kernel("Geom_BSplineCurve.Copy"):
-        return Geom_BSplineCurve.DownCast(c.Copy())
+        copy = c.Copy()  # OCP hands back the most derived type
+    if not isinstance(copy, Geom_BSplineCurve):
+        raise KernelError("Geom_BSplineCurve.Copy", f"the copy is a {type(copy).__name__}")
+    return copy

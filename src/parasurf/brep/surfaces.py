@@ -194,7 +194,7 @@ def linear_coons(s, request: Request, make_solid: bool) -> Built:
     spl = [curves.polynomial_spline(c) for c in (s.c_u0, s.c_u1, s.c_0w, s.c_1w)]
     if any(x is None or x.weights is not None for x in spl):
         tol = request.tolerance
-        fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), degree_u=3, degree_v=3, tol=tol,
+        fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), tol=tol,
                                angle_tol=request.angle_bound(tol))
         return Built(make.face_from_surface(fitted.geom, 1e-7), False, float(tol), "coons-linear-fitted",
                      identity_param, [f"Coons patch with non-polynomial boundaries: B-spline fitted at "

@@ -41,10 +41,6 @@ from .registry import Built, Request, closes, construction, identity_param
 
 __all__: list[str] = []
 
-#: degree of the fitted pole curves: quintic interpolation converges as h^6, so a sweep needs
-#: about half the nodes (and knot spans) of a cubic fit at the same tolerance
-SWEEP_DEGREE = 5
-
 
 def _is_linear_span(curve) -> bool:
     if isinstance(curve, analytic_curves.Line | analytic_curves.Polyline):
@@ -250,7 +246,7 @@ def sweep_splines(surface, splines: list, request: Request, tol: float) -> Swept
     sizes = np.cumsum([0] + [len(s.poles) for s in splines])
     geoms, fits = [], []
     for a, b in zip(spans[:-1], spans[1:]):
-        done = fit.fit_curves(family, float(a), float(b), tol=tol, slope_tol=slope_tol, degree=SWEEP_DEGREE)
+        done = fit.fit_curves(family, float(a), float(b), tol=tol, slope_tol=slope_tol, degree=fit.DEGREE)
         fits.append(done)
         geoms.append([pole_surface(spl, done.knots, done.coefficients[:, sizes[i]:sizes[i + 1]], done.degree)
                       for i, spl in enumerate(splines)])
@@ -308,7 +304,7 @@ def fitted_patches(surface, make_solid: bool, request: Request, tol: float) -> B
     if len(bu) == 2 and profile_closed(surface.profile, request.size):
         bu = np.array([bu[0], 0.5 * (bu[0] + bu[1]), bu[1]])  # a face closing on itself: see :mod:`.profiles`
     lin = _is_linear_span(surface.profile)
-    fits = [[fit.fit_patch(surface, (bu[i], bu[i + 1]), (bv[j], bv[j + 1]), degree_u=1 if lin else 3, degree_v=3,
+    fits = [[fit.fit_patch(surface, (bu[i], bu[i + 1]), (bv[j], bv[j + 1]), degree_u=1 if lin else fit.DEGREE,
                            tol=tol, angle_tol=request.angle_bound(tol)) for j in range(len(bv) - 1)]
             for i in range(len(bu) - 1)]
     flat = [f for row in fits for f in row]
