@@ -215,7 +215,8 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
                      target.notes + _sheet_notes(tau) + ref.notes + check_notes(feet) + coverage.notes(cover, checked),
                      clock.done())
     report.coverage = cover
-    if cover.judged and cover.covered:
+    # max_distance and rms_distance are None exactly when no sample is covered
+    if cover.judged and cover.covered and cover.max_distance is not None and cover.rms_distance is not None:
         # an edited part: its deviation is that of the samples it still carries (coverage.farthest: all)
         report.max_distance, report.rms_distance = cover.max_distance, cover.rms_distance
     return report

@@ -50,7 +50,8 @@ class Feet:
     distance : (N,) ndarray
         |Q - P|: after :func:`bulk` the numpy figure, from :func:`evaluate_feet` on the kernel's.
     points, normals : (N, 3) ndarray
-        The kernel's point and unit normal at the foot (NaN normal where undefined).
+        The kernel's point and unit normal at the foot (NaN normal where undefined); (0, 3)
+        until :func:`evaluate_feet`, as are the next three (0,).
     gaussian, mean : (N,) ndarray
         The kernel's K and H at the foot.
     shape_measured : (N,) bool ndarray
@@ -70,11 +71,12 @@ class Feet:
     v: np.ndarray
     clipped: np.ndarray
     distance: np.ndarray
-    points: np.ndarray | None = None
-    normals: np.ndarray | None = None
-    gaussian: np.ndarray | None = None
-    mean: np.ndarray | None = None
-    shape_measured: np.ndarray | None = None
+    # the kernel's figures are empty until evaluate_feet fills them, one row per foot
+    points: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))
+    normals: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))
+    gaussian: np.ndarray = field(default_factory=lambda: np.empty(0))
+    mean: np.ndarray = field(default_factory=lambda: np.empty(0))
+    shape_measured: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=bool))
     unsupported: list = field(default_factory=list)
     fallback: int = 0
     upper_bound: int = 0

@@ -87,9 +87,13 @@ def _surface(surface: Surface, scope: Scope, notes: list) -> Reference:
 def _solid(surface: Surface, made: Made) -> solids.SolidMeasures:
     """The formulas of the solid ``made`` (ValueError saying why there are none)."""
     if made.thickness is not None:
-        return solids.solid_measures(surface, thickness=made.thickness, side=made.side)
-    # the B-rep is a solid: ask for the solid's figures, with the reason when there are none
-    return solids.solid_measures(surface, solid=True)
+        found = solids.solid_measures(surface, thickness=made.thickness, side=made.side)
+    else:
+        # the B-rep is a solid: ask for the solid's figures, with the reason when there are none
+        found = solids.solid_measures(surface, solid=True)
+    if found is None:   # solid_measures returns None only for solid="auto" or False, neither asked here
+        raise ValueError("solid_measures: no figures for a solid")
+    return found
 
 
 def reference(surface: Surface, made: Made | None, has_solids: bool) -> Reference:

@@ -79,13 +79,13 @@ def verdict(surface: Surface, samples: Samples, feet: Feet, bounds: Bounds, norm
     is the coverage's, and area and volume count only when every sample is covered.
     """
     reasons = list(validity.reasons)
-    judged = cover is not None and cover.judged
-    if judged:
-        distance = coverage.distance_reason(cover, surface.param_names, samples, feet.distance)
+    judged = cover if cover is not None and cover.judged else None
+    if judged is not None:
+        distance = coverage.distance_reason(judged, surface.param_names, samples, feet.distance)
     else:
         distance = _distance_reason(surface, samples, feet.distance, bounds.distance)
     reasons += [distance] if distance is not None else []
-    if not judged or cover.complete:
+    if judged is None or judged.complete:
         reasons += _measure_reasons(areas, volumes, bounds, reference)
     reasons += _normal_reasons(normals, bounds)
     return Verdict(bool(validity.valid and not reasons), reasons)
