@@ -87,7 +87,8 @@ def _color(where: str, value) -> tuple[float, float, float]:
     rgb = validate.finite_array(where, value, ndim=1)
     if rgb.shape != (3,) or rgb.min() < 0 or rgb.max() > 1:
         raise ValueError(f"{where}: expected three sRGB numbers in [0, 1], got {validate._describe(value)}")
-    return tuple(float(c) for c in rgb)
+    red, green, blue = (float(c) for c in rgb)
+    return red, green, blue
 
 
 def _name(where: str, value) -> str:
@@ -146,6 +147,8 @@ def _measured(label: str, shape, size: float) -> tuple[Props, tuple[Props, ...]]
     total = props(shape)
     solids = tuple(solid_props(shape, total))
     for k, sp in enumerate(solids):
+        if sp.volume is None:   # solid_props measures solids: each has a volume
+            raise ValueError(f"{label}: solid {k} has no volume")
         if not sp.volume > ZERO_VOLUME * size ** 3:
             raise ValueError(f"{label}: expected solids of positive volume, but solid {k} has volume "
                              f"{sp.volume:.6g} mm^3 (zero, or inside-out when negative)")

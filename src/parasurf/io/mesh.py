@@ -175,7 +175,8 @@ def _glb_chunks(data: bytes) -> tuple[dict, bytes]:
     magic, version, length = struct.unpack_from("<4sII", data, 0)
     if magic != b"glTF" or version != 2 or length != len(data):
         raise ValueError(f"glb: bad header (magic {magic!r}, version {version}, length {length} of {len(data)})")
-    chunks, off = {}, 12
+    chunks: dict[bytes, bytes] = {}
+    off = 12
     while off + 8 <= len(data):
         clen, ctype = struct.unpack_from("<I4s", data, off)
         chunks.setdefault(ctype, data[off + 8: off + 8 + clen])

@@ -8,6 +8,7 @@ and verified (:func:`verified`) -> atomic write of the first way that verifies
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 import re
@@ -345,6 +346,13 @@ def render(items: list[Item], writing: Writing, options: StepOptions) -> bytes:
     return data
 
 
+def _solid_volume(solid: Props) -> float:
+    """The volume of one solid's Props (never None: items refuses solids without one)."""
+    if solid.volume is None:
+        raise ValueError("a solid without a volume")
+    return solid.volume
+
+
 def _rel(a: float, b: float) -> float:
     return abs(a - b) / max(abs(b), 1e-300)
 
@@ -359,7 +367,7 @@ def _compare(item: Item, back: exchange.ReadEntry) -> Reimport:
     areas = [_rel(back.props.area, item.props.area)]
     cents = [_dist(back.props.centroid, item.props.centroid, item.size)]
     for got, want in zip(back.solids, item.solids):
-        vols.append(_rel(got.volume, want.volume))
+        vols.append(_rel(_solid_volume(got), _solid_volume(want)))
         areas.append(_rel(got.area, want.area))
         cents.append(_dist(got.centroid, want.centroid, item.size))
     fv = (_rel(back.file_volume, item.props.volume)
@@ -402,7 +410,9 @@ def _figure_problems(where: str, item: Item, back: exchange.ReadEntry, d: Reimpo
                      f" (file {getattr(back.props, figure):.12g}, in memory {getattr(item.props, figure):.12g})")
             bad.append(f"{where}: re-imported {figure} differs by {value:.3g} (relative) from the in-memory "
                        f"shape's{shown}, tolerance {tol:g}{_formula_note(figure, formula)}")
-    for figure in ("volume", "area") if formula is not None else ():
+    if formula is None:
+        return bad
+    for figure in ("volume", "area"):
         value, bound = getattr(formula, "file_" + figure), formula.tolerance + tol
         if value is not None and not value <= bound:
             bad.append(f"{where}: the file's {figure} {getattr(back.props, figure):.12g} differs from the "
@@ -490,7 +500,8 @@ def _report(target: Path, items: list[Item], writing: Writing, result: Verified,
             notes: list[str]) -> StepReport:
     formulas = result.formulas or [None] * len(items)
     out = tuple(StepItem(it.name, it.color, len(it.solids), topo.count(w, "face"), it.props.volume, it.props.area,
-                         it.props.centroid, tuple(SolidProps(s.volume, s.area, s.centroid) for s in it.solids), d, f)
+                         it.props.centroid,
+                         tuple(SolidProps(_solid_volume(s), s.area, s.centroid) for s in it.solids), d, f)
                 for it, w, d, f in zip(items, writing.shapes, result.reimports, formulas))
     return StepReport(str(target), options.unit, options.schema, target.stat().st_size, options.tolerance,
                       options.verify, result.validation_properties, out, writing.split_closed, writing.pcurves,
@@ -530,7 +541,7 @@ def write(items: list[Item], target: Path, options: StepOptions) -> StepReport:
         data = render(items, writing, options)
         try:
             result = atomic.atomic_write(target, atomic.bytes_producer(data),
-                                         lambda tmp, data=data: verified(tmp, data, items, options))
+                                         functools.partial(verified, data=data, items=items, options=options))
             break
         except CheckFailed as exc:
             if k + 1 == len(ways):
