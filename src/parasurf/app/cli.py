@@ -136,7 +136,7 @@ def _samples(text: str) -> tuple[int, int]:
         parts = parts * 2
     if len(parts) != 2 or min(parts) < 2:
         raise argparse.ArgumentTypeError(f"expected N or NxM with N, M >= 2, got {text!r}")
-    return tuple(parts)
+    return parts[0], parts[1]
 
 
 @contextlib.contextmanager

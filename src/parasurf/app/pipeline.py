@@ -295,8 +295,9 @@ def _independent_stage(work: _Work) -> None:
     bound = record.distance_bound
     # an edited part judged on its covered samples is far from the formula where it was cut:
     # its independent figure is the coverage's (app/against.py, coverage_stage)
-    if (summary.max_distance is not None and bound is not None and summary.max_distance > bound
-            and not judged_on_coverage(work.report)):
+    # max_distance and at are None together (_independent_summary: no finite distance)
+    if (summary.max_distance is not None and summary.at is not None and bound is not None
+            and summary.max_distance > bound and not judged_on_coverage(work.report)):
         at = ", ".join(f"{x:.6g}" for x in summary.at)
         record.problems.append(f"independent projection ({summary.method}): max distance "
                                f"{summary.max_distance:.3g} at ({at}) exceeds the bound {bound:.3g}")
@@ -526,7 +527,11 @@ def _unit(unit) -> str:
 
 def _grid(part: Part, cap) -> tuple[int, int]:
     """The cross-check grid: the part's own, capped by ``cap`` where that is smaller."""
-    return tuple(part.samples) if cap is None else tuple(min(a, b) for a, b in zip(part.samples, cap))
+    if cap is None:
+        n_u, n_v = part.samples
+    else:
+        n_u, n_v = (min(a, b) for a, b in zip(part.samples, cap))
+    return n_u, n_v
 
 
 def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str = "mm",

@@ -165,7 +165,7 @@ _SCOPES = {"solid": "the solid's formulas ({}), against all faces and solids",
 
 def _scope(p: dict) -> str:
     how = p.get("measures") or {}
-    text = _SCOPES.get(how.get("scope"))
+    text = _SCOPES.get(how.get("scope") or "")     # no scope, no text
     return "–" if text is None else _e(text.format(how.get("analytic_method")))
 
 
@@ -284,7 +284,7 @@ def render_html(report: dict, *, pictures_root=None) -> str:
     root = None if pictures_root is None else Path(pictures_root)
     s = report["summary"]
     unit = report.get("unit", "mm")
-    title = {"gallery": "parasurf gallery"}.get(report.get("command"), "parasurf report")
+    title = {"gallery": "parasurf gallery"}.get(report.get("command") or "", "parasurf report")
     cards, index = _cards(s, unit), _index(report["parts"], unit)
     versions = ", ".join(f"{k} {v}" for k, v in (s.get("versions") or {}).items())
     body = "\n".join(_part_html(p, root, unit) for p in report["parts"])

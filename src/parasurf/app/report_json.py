@@ -47,8 +47,9 @@ def _part_entry(rec: dict, root: Path | None) -> dict:
     """A part's entry: the fields of ``PART_FIELDS`` with paths relative to ``root``, and the picture
     details when there are any."""
     p = {k: rec.get(k) for k in PART_FIELDS}
-    p["files"] = {k: _rel(v, root) for k, v in (rec.get("files") or {}).items()}
-    p["step"] = p["files"].get("step")
+    files = {k: _rel(v, root) for k, v in (rec.get("files") or {}).items()}
+    p["files"] = files
+    p["step"] = files.get("step")
     p["pictures"] = {k: _rel(v, root) for k, v in (rec.get("pictures") or {}).items()}
     p["script"] = None if rec.get("script") is None else str(rec["script"])
     if rec.get("picture_problems"):
