@@ -92,7 +92,8 @@ def _parser() -> _Parser:
     b.add_argument("-o", "--output", default="out", metavar="DIR", help="output folder (default: out)")
     b.add_argument("--format", dest="formats", type=_formats, default=("step", "stl"),
                    metavar="step,stl,gltf", help="export formats (default: step,stl)")
-    b.add_argument("--unit", choices=UNITS, default="mm", help="length unit of the STEP file; the model is in mm (default: mm)")
+    b.add_argument("--unit", choices=UNITS, default="mm",
+                   help="length unit of the STEP file; the model is in mm (default: mm)")
     b.add_argument("--no-pictures", dest="pictures", action="store_false", help="skip the report pictures")
     common(b)
 
@@ -107,7 +108,8 @@ def _parser() -> _Parser:
                    help=f"folder of part scripts (default: {default_examples()})")
     g.add_argument("--format", dest="formats", type=_formats, default=("step", "stl"),
                    metavar="step,stl,gltf", help="export formats (default: step,stl)")
-    g.add_argument("--unit", choices=UNITS, default="mm", help="length unit of the STEP files; the models are in mm (default: mm)")
+    g.add_argument("--unit", choices=UNITS, default="mm",
+                   help="length unit of the STEP files; the models are in mm (default: mm)")
     g.add_argument("--no-pictures", dest="pictures", action="store_false", help="skip the report pictures")
     common(g)
 
@@ -181,7 +183,8 @@ def _summary_lines(report: dict) -> list[str]:
         where = f"  -> {p['step']}" if p.get("step") else ""
         lines.append(f"{p['status']:>8}  {p['name']:<28} max distance {dist:<14}{where}{tail}")
     s = report["summary"]
-    lines.append(f"{s['total']} part{'' if s['total'] == 1 else 's'}: {s['passed']} passed, {s['flagged']} flagged, {s['failed']} failed"
+    lines.append(f"{s['total']} part{'' if s['total'] == 1 else 's'}: "
+                 f"{s['passed']} passed, {s['flagged']} flagged, {s['failed']} failed"
                  + (f", {s['unexpected_passes']} flagged but passed" if s["unexpected_passes"] else ""))
     return lines
 
