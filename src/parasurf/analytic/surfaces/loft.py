@@ -35,7 +35,7 @@ def _averaged_knots(n: int, degree: int) -> FloatArray:
     """Clamped knot vector of interpolation at u = 0 .. n - 1 with interior knots averaged (de Boor)."""
     u = np.arange(n, dtype=np.float64)
     inner = [float(np.mean(u[j:j + degree])) for j in range(1, n - degree)]
-    return np.r_[[0.0] * (degree + 1), inner, [float(n - 1)] * (degree + 1)]
+    return np.asarray(np.r_[[0.0] * (degree + 1), inner, [float(n - 1)] * (degree + 1)], dtype=np.float64)
 
 
 def _closed(curve: Curve) -> bool:
@@ -131,7 +131,8 @@ class Loft(Surface):
         for c, (a, length) in zip(self.sections, self._map):
             t = np.clip(a + length * w, *c.domain)
             out.append([c._evaluate(t), length * c._derivative(t, 1), length * length * c._derivative(t, 2)])
-        return np.asarray(out).transpose(1, 0, 2, 3)
+        jets: FloatArray = np.asarray(out, dtype=np.float64).transpose(1, 0, 2, 3)
+        return jets
 
     def _pairs(self, u: FloatArray, w: FloatArray) -> Derivatives:
         """The derivatives at matching flat (u, w): each (len(u), 3)."""
@@ -144,14 +145,14 @@ class Loft(Surface):
     def _evaluate(self, u: FloatArray, w: FloatArray) -> FloatArray:
         lu = self.cardinal(u.ravel())[0]
         sw = self._section_jets(w.ravel())[0]
-        return np.einsum("ni,ink->nk", lu, sw).reshape(u.shape + (3,))
+        return np.asarray(np.einsum("ni,ink->nk", lu, sw), dtype=np.float64).reshape(u.shape + (3,))
 
     def _derivatives(self, u: FloatArray, w: FloatArray) -> Derivatives:
         d = self._pairs(u.ravel(), w.ravel())
         return Derivatives(*(x.reshape(u.shape + (3,)) for x in d))
 
     def _grid(self, us: FloatArray, ws: FloatArray) -> FloatArray:
-        return np.einsum("ui,iwk->uwk", self.cardinal(us)[0], self._section_jets(ws)[0])
+        return np.asarray(np.einsum("ui,iwk->uwk", self.cardinal(us)[0], self._section_jets(ws)[0]), dtype=np.float64)
 
     def _grid_derivatives(self, us: FloatArray, ws: FloatArray) -> Derivatives:
         lu, sw = self.cardinal(us), self._section_jets(ws)
