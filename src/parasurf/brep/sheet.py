@@ -140,7 +140,8 @@ def ruled_between(c0: Geom_BSplineCurve, c1: Geom_BSplineCurve):
     p0, w0, knots, degree = read_curve(a)
     p1, w1, _, _ = read_curve(b)
     if not np.allclose(w0, w1, rtol=1e-12, atol=0.0):
-        raise DifferentWeights("ruled_between", "the two curves have different weights; no exact ruled NURBS joins them")
+        raise DifferentWeights("ruled_between",
+                               "the two curves have different weights; no exact ruled NURBS joins them")
     uk, um = convert.knots_and_mults(knots)
     args = (convert.array1_real([0.0, 1.0]), convert.array1_real(uk), convert.array1_int([2, 2]),
             convert.array1_int(um), 1, int(degree))
