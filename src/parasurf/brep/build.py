@@ -155,7 +155,7 @@ def build(surface, *, solid="auto", thickness=None, side="outside", tolerance=No
     tolerance : float, optional
         Absolute fitting tolerance for approximated constructions; default
         ``DEFAULT_TOLERANCES.approximation`` times the part size (bounding-box diagonal). Closed
-        solids and walls are fitted tighter where their volume needs it (``Request.solid_tolerance``).
+        solids and walls are fitted tighter where their volume needs it (``Request.target``).
 
     Returns
     -------
@@ -182,7 +182,7 @@ def build(surface, *, solid="auto", thickness=None, side="outside", tolerance=No
         # the sheet itself (a shell), fitted as tightly as its wall will be, so that the wall reuses it
         taus = walls.offsets(thickness, side)
         request = Request(base, False, tolerance, notes)
-        request.given_tolerance = walls.wall_tolerance(request, taus)
+        request.fixed_target = walls.wall_target(request, taus)
         b = construct(base, request)
     notes.extend(b.notes)
     if thickness is not None:

@@ -181,7 +181,9 @@ class Fit:
     """A fitted B-spline surface, its measured deviations, the nodes per direction and its time.
 
     ``geom`` is the ``Geom_BSplineSurface`` (U, V = the analytic u, v); ``angle`` is the largest
-    measured angle between its normal and the analytic one (radians; 0 when not measured).
+    measured angle between its normal and the analytic one (radians; 0 when not measured); ``mean``
+    the mean signed normal deviation |integral of (S - Q) . n dA| / area (what the patch moves a
+    volume by, per unit area; 0 when not measured).
     """
 
     geom: object
@@ -189,6 +191,7 @@ class Fit:
     samples: tuple[int, int]
     angle: float = 0.0
     seconds: float = 0.0
+    mean: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -217,8 +220,7 @@ class _Grid:
         s = tensor(bu[0], bv[0])
         if not nder:
             return s, None
-        n = np.cross(tensor(bu[1], bv[0]), tensor(bu[0], bv[1]))
-        return s, n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-300)
+        return s, (tensor(bu[1], bv[0]), tensor(bu[0], bv[1]))
 
     def geom(self):
         uk, um = convert.knots_and_mults(self.tu)
@@ -246,33 +248,77 @@ def _ratios(err: np.ndarray, um, vm, grid: _Grid, bound: float):
     return ratio_u, ratio_v
 
 
-def _surface_errors(points, normals, grid: _Grid, fractions):
-    """(check u, check v, distance errors, normal angles or None) at the nodes and ``fractions``."""
+@dataclass(frozen=True)
+class _Errors:
+    """The measured errors of a 2-D fit on its check grid um x vm: distances, normal angles and the
+    tilts of the fitted u- and v-tangents out of the true tangent plane (|S_u . n| / |S_u|: the
+    normal's error in each direction, each caused by that direction's interpolation; or None),
+    and the mean signed normal deviation (None unless asked for, on the quarter points)."""
+
+    um: np.ndarray
+    vm: np.ndarray
+    err: np.ndarray
+    angle: np.ndarray | None
+    tilts: tuple | None
+    mean: float | None
+
+
+def _boole(x: np.ndarray) -> np.ndarray:
+    """Weights of Boole's rule on the nodes x and the quarter points between them (4 len(x) - 3 points)."""
+    w = np.zeros(4 * len(x) - 3)
+    for i, h in enumerate(np.diff(x)):
+        w[4 * i:4 * i + 5] += h / 90.0 * np.array([7.0, 32.0, 12.0, 32.0, 7.0])
+    return w
+
+
+def _surface_errors(points, normals, grid: _Grid, fractions, with_mean: bool) -> _Errors:
+    """The errors at the nodes and ``fractions`` of every interval (the mean only on the quarter points)."""
     um = np.unique(np.r_[grid.us, _between(grid.us, fractions).ravel()])
     vm = np.unique(np.r_[grid.vs, _between(grid.vs, fractions).ravel()])
-    s, n_fit = grid.values(um, vm, 1 if normals is not None else 0)
-    err = np.linalg.norm(points(um, vm) - s, axis=-1)
+    s, tangents = grid.values(um, vm, 1 if normals is not None else 0)
+    diff = points(um, vm) - s
+    err = np.linalg.norm(diff, axis=-1)
     if normals is None:
-        return um, vm, err, None
+        return _Errors(um, vm, err, None, None, None)
     n = normals(um, vm)
-    angle = np.arctan2(np.linalg.norm(np.cross(n, n_fit), axis=-1), np.einsum("...i,...i->...", n, n_fit))
-    return um, vm, err, np.nan_to_num(angle, nan=0.0)
+    big = np.cross(*tangents)
+    da = np.linalg.norm(big, axis=-1)
+    n_fit = big / np.maximum(da[..., None], 1e-300)
+    angle = np.nan_to_num(np.arctan2(np.linalg.norm(np.cross(n, n_fit), axis=-1),
+                                     np.einsum("...i,...i->...", n, n_fit)), nan=0.0)
+    tilts = tuple(np.nan_to_num(np.abs(np.einsum("...i,...i->...", d, n))
+                                / np.maximum(np.linalg.norm(d, axis=-1), 1e-300), nan=0.0) for d in tangents)
+    mean = None
+    if with_mean and fractions == _CHECK:
+        wu, wv = _boole(grid.us), _boole(grid.vs)
+        flux = wu @ (np.einsum("...i,...i->...", diff, n_fit) * da) @ wv
+        mean = abs(float(flux)) / max(float(wu @ da @ wv), 1e-300)
+    return _Errors(um, vm, err, angle, tilts, mean)
 
 
-def _cuts(err, angle, um, vm, grid: _Grid, tol: float, angle_tol: float | None):
+def _tilt_ratios(tilt: np.ndarray, coords: np.ndarray, nodes: np.ndarray, axis: int, bound: float) -> np.ndarray:
+    """Per interval of ``nodes`` along ``axis``, the largest tangent tilt there (times 1 / bound)."""
+    i = np.clip(np.searchsorted(nodes, coords, side="right") - 1, 0, len(nodes) - 2)
+    out = np.zeros(len(nodes) - 1)
+    np.maximum.at(out, i, tilt.max(axis=1 - axis) / bound)
+    return out
+
+
+def _cuts(e: _Errors, grid: _Grid, tol: float, angle_tol: float | None):
     """Sub-intervals per u and v interval from the distance errors (order degree + 1) and the
-    normal angles (order degree)."""
-    ru, rv = _ratios(err, um, vm, grid, MARGIN * tol)
+    tangents' tilts (order degree), each direction's from its own tangent."""
+    ru, rv = _ratios(e.err, e.um, e.vm, grid, MARGIN * tol)
     cut_u, cut_v = _pieces(ru, grid.ku + 1), _pieces(rv, grid.kv + 1)
-    if angle is not None:
-        au, av = _ratios(angle, um, vm, grid, MARGIN * angle_tol)
+    if angle_tol and e.tilts is not None:
+        au = _tilt_ratios(e.tilts[0], e.um, grid.us, 0, MARGIN * angle_tol / 2 ** 0.5)
+        av = _tilt_ratios(e.tilts[1], e.vm, grid.vs, 1, MARGIN * angle_tol / 2 ** 0.5)
         cut_u, cut_v = np.maximum(cut_u, _pieces(au, grid.ku)), np.maximum(cut_v, _pieces(av, grid.kv))
     return cut_u, cut_v
 
 
 def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degree_v: int = DEGREE, tol: float,
-             normals: Callable | None = None, angle_tol: float | None = None, start=(9, 9),
-             max_samples: int = 1025) -> Fit:
+             normals: Callable | None = None, angle_tol: float | None = None, mean_tol: float | None = None,
+             start=(9, 9), max_samples: int = 1025) -> Fit:
     """Interpolating B-spline surface of ``points(us, vs) -> (nu, nv, 3)`` over the rectangle within ``tol``.
 
     Parameters
@@ -288,16 +334,24 @@ def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degr
     normals, angle_tol : callable and float, optional
         ``normals(us, vs) -> (nu, nv, 3)`` unit normals, and the bound (radians) on the angle
         between them and the fitted surface's (undefined normals, NaN, are skipped).
+    mean_tol : float, optional
+        Bound on the mean signed normal deviation (Boole's rule over the quarter points): what the
+        patch moves an enclosed volume by, per unit area. While it is exceeded the distance bound
+        is halved below the largest error, so the fit refines where its error is largest.
     """
     clock = time.perf_counter()
     us = np.linspace(*u_range, 2 if degree_u == 1 else start[0])
     vs = np.linspace(*v_range, 2 if degree_v == 1 else start[1])
-    verified = False
+    normals = normals if (angle_tol or mean_tol) else None
+    bound, verified, mean = tol, False, 0.0
     while True:
         grid = _Grid.interpolate(points, us, vs, degree_u, degree_v)
-        um, vm, err, angle = _surface_errors(points, normals if angle_tol else None, grid,
-                                             _VERIFY if verified else _CHECK)
-        cut_u, cut_v = _cuts(err, angle, um, vm, grid, tol, angle_tol)
+        e = _surface_errors(points, normals, grid, _VERIFY if verified else _CHECK, mean_tol is not None)
+        if e.mean is not None:
+            mean = e.mean
+            if mean > MARGIN * mean_tol:
+                bound = min(bound, 0.5 * float(e.err.max()) / MARGIN)
+        cut_u, cut_v = _cuts(e, grid, bound, angle_tol)
         cut_u[:] = 1 if degree_u == 1 else cut_u
         cut_v[:] = 1 if degree_v == 1 else cut_v
         if not ((cut_u > 1).any() or (cut_v > 1).any()):
@@ -307,13 +361,13 @@ def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degr
             continue
         verified = False
         if len(us) + (cut_u - 1).sum() > max_samples or len(vs) + (cut_v - 1).sum() > max_samples:
-            raise KernelError("fit_patch", f"could not fit within {tol:.3g} (deviation {err.max():.3g} at "
+            raise KernelError("fit_patch", f"could not fit within {tol:.3g} (deviation {e.err.max():.3g} at "
                                            f"{len(us)} x {len(vs)} samples)")
         us, vs = _subdivide(us, cut_u), _subdivide(vs, cut_v)
-    _, _, first, first_angle = _surface_errors(points, normals if angle_tol else None, grid, _CHECK)
-    worst_angle = 0.0 if angle is None else float(max(angle.max(), first_angle.max()))
-    return Fit(grid.geom(), float(max(err.max(), first.max())), (len(us), len(vs)), worst_angle,
-               time.perf_counter() - clock)
+    first = _surface_errors(points, normals, grid, _CHECK, False)
+    worst_angle = 0.0 if e.angle is None else float(max(e.angle.max(), first.angle.max()))
+    return Fit(grid.geom(), float(max(e.err.max(), first.err.max())), (len(us), len(vs)), worst_angle,
+               time.perf_counter() - clock, mean)
 
 
 def surface_points(surface) -> Callable:
@@ -333,8 +387,9 @@ def surface_normals(surface) -> Callable:
 
 
 def fit_patch(surface, u_range, v_range, *, degree_u: int = DEGREE, degree_v: int = DEGREE, tol: float,
-              angle_tol: float | None = None, start=(9, 9), max_samples: int = 1025) -> Fit:
+              angle_tol: float | None = None, mean_tol: float | None = None, start=(9, 9),
+              max_samples: int = 1025) -> Fit:
     """:func:`fit_grid` of an analytic surface over ``u_range x v_range`` (its own points and normals)."""
     return fit_grid(surface_points(surface), u_range, v_range, degree_u=degree_u, degree_v=degree_v, tol=tol,
-                    normals=surface_normals(surface) if angle_tol else None, angle_tol=angle_tol, start=start,
+                    normals=surface_normals(surface), angle_tol=angle_tol, mean_tol=mean_tol, start=start,
                     max_samples=max_samples)

@@ -7,8 +7,8 @@ in u for any sections, since L_i is a B-spline combination, L(u) = N(u) A^-1. So
 * sections with one exact B-spline form in the same parametrisation (polynomial ones, or
   ellipses over equal ranges), brought to one degree and knot vector: the surface is the
   B-spline whose u-rows are A^-1 times the sections' pole rows -- exact;
-* otherwise each smooth w-piece (split where any section's tangent jumps: a polygon's corners)
-  is built from the sections fitted in w with one knot vector (:func:`parasurf.brep.fit.fit_curves`),
+* otherwise each w-span (split at every section's breakpoints: a polygon's corners, knots) is
+  built from the sections fitted in w with one knot vector (:func:`parasurf.brep.fit.fit_curves`),
   combined the same way; the deviation is at most the Lebesgue constant max sum |L_i| (1 when
   ruled) times the sections' fit error, which the fit is asked for accordingly.
 
@@ -25,8 +25,8 @@ from OCP.Geom import Geom_BSplineSurface
 
 from ..analytic.surfaces.loft import Loft
 from ..kernel import convert, guard
-from . import curves, fit, make, profiles, sheet, sweeps
-from .registry import Built, Request, closes, construction
+from . import curves, fit, make, sheet, sweeps
+from .registry import Built, Request, Target, closes, construction
 
 __all__ = ["Sections", "loft_patches"]
 
@@ -71,9 +71,10 @@ class Sections:
         return np.stack(pts, axis=1), np.stack(der, axis=1)
 
     def cuts(self, size: float) -> np.ndarray:
-        """The w where a section's tangent jumps (mapped onto [0, 1]), ends included; the middle too
-        for closed sections without any (a face closing on itself, see :mod:`.profiles`)."""
-        inner = [(profiles.c1_breaks(c) - c.domain[0]) / (c.domain[1] - c.domain[0]) for c in self.curves]
+        """Every section's breakpoints mapped onto [0, 1] (corners, knots: within a span each section is
+        smooth, so a fit converges at its full order), ends included; the middle too for closed
+        sections without any (a face closing on itself, see :mod:`.profiles`)."""
+        inner = [(np.asarray(c.breakpoints()) - c.domain[0]) / (c.domain[1] - c.domain[0]) for c in self.curves]
         w = np.unique(np.r_[0.0, 1.0, np.concatenate(inner)])
         w = w[np.r_[True, np.diff(w) > 1e-12]]
         if len(w) == 2 and all(curves.is_closed(c, 1e-9 * size) for c in self.curves):
@@ -125,41 +126,45 @@ def _exact_patches(sections: Sections, found, size: float) -> list:
             for a, b in zip(vb[:-1], vb[1:]) for u in sections.u_ranges()]
 
 
-def _fitted_patches(sections: Sections, request: Request, tol: float) -> tuple[list, float, float]:
+def _fitted_patches(sections: Sections, request: Request, target: Target) -> tuple[list, float, float]:
     """Patches of the sections fitted per smooth w-piece; (patches, largest deviation bound, seconds)."""
     grow = sections.lebesgue()
     cuts = sections.cuts(request.size)
     _, slopes = sections.family(np.linspace(0.0, 1.0, 33))
-    slope_tol = request.angle_bound(tol) * float(np.min(np.linalg.norm(slopes, axis=-1))) / grow
+    tol = target.tight
+    slope_tol = target.angle * float(np.min(np.linalg.norm(slopes, axis=-1))) / grow
+    speed = float(np.min(np.linalg.norm(slopes, axis=-1)))
     patches, worst, seconds = [], 0.0, 0.0
     for a, b in zip(cuts[:-1], cuts[1:]):
         done = fit.fit_curves(sections.family, float(a), float(b), tol=tol / grow, slope_tol=slope_tol or None)
         g = _surface(sections, np.swapaxes(done.coefficients, 0, 1), None, done.knots, done.degree)
         worst, seconds = max(worst, grow * done.deviation), seconds + done.seconds
-        patches += [sheet.Patch(u, (float(a), float(b)), g, exact=False, deviation=grow * done.deviation)
+        turn = grow * done.slope_deviation / max(speed, 1e-300)
+        patches += [sheet.Patch(u, (float(a), float(b)), g, exact=False, deviation=grow * done.deviation, angle=turn)
                     for u in sections.u_ranges()]
     return patches, worst, seconds
 
 
-def loft_patches(sections: Sections, request: Request, tol: float) -> Built:
+def loft_patches(sections: Sections, request: Request, target: Target) -> Built:
     """The faces of the loft, exact or fitted (module docstring), as one shell (or one face)."""
     found = _exact_rows(sections)
     if found is not None:
         patches = _exact_patches(sections, found, request.size)
-        notes, exact, deviation, seconds = [], True, 0.0, 0.0
+        notes, exact, deviation, seconds, recorded = [], True, 0.0, 0.0, 0.0
     else:
-        patches, deviation, seconds = _fitted_patches(sections, request, tol)
+        patches, deviation, seconds = _fitted_patches(sections, request, target)
         exact = False
+        recorded = request.record(target, deviation, max(p.angle for p in patches))
         notes = [f"sections without one exact common form: {len(patches)} face(s), each section fitted in w per "
-                 f"smooth piece (cut where a section's tangent jumps), max deviation {deviation:.3g} <= tolerance "
-                 f"{tol:.3g}, {seconds:.2f} s"]
+                 f"span (cut at the sections' corners and knots), max deviation {deviation:.3g} <= "
+                 f"{target.tight:.3g} (tolerance {recorded:.3g}), {seconds:.2f} s"]
     faces = [p.face() for p in patches]
     shape = faces[0] if len(faces) == 1 else make.sew(faces, max(10 * deviation, 1e-9 * request.size))
     param = None
     if len(faces) == 1 and patches[0].identity:
         from .registry import identity_param
         param = identity_param
-    return Built(shape, exact, 0.0 if exact else float(tol), "loft", param, notes, patches=patches,
+    return Built(shape, exact, 0.0 if exact else float(recorded), "loft", param, notes, patches=patches,
                  fit_seconds=seconds)
 
 
@@ -189,7 +194,7 @@ def _(surface: Loft, size: float) -> tuple[bool, str]:
 def build(surface: Loft, request: Request, make_solid: bool) -> Built:
     """A loft's faces (:func:`loft_patches`), capped into a solid when its end sections close."""
     sections = Sections.of_loft(surface)
-    tol = request.solid_tolerance(sweeps.section_scale(surface.sections[0])) if make_solid else request.tolerance
-    b = loft_patches(sections, request, tol)
+    target = request.target(sweeps.section_scale(surface.sections[0]) if make_solid else None)
+    b = loft_patches(sections, request, target)
     b.kind = "loft-ruled" if surface.ruled else "loft"
     return capped(b, sections, request.size) if make_solid else b

@@ -20,11 +20,56 @@ from ..analytic.base import Surface
 from ..tolerances import DEFAULT_TOLERANCES
 from . import fit, make, sheet
 
-__all__ = ["Built", "Request", "construct", "construction", "closes", "identity_param", "VOLUME_FIT"]
+__all__ = ["Built", "Request", "Target", "construct", "construction", "closes", "identity_param", "VOLUME_FIT",
+           "CURVE_FIT", "RECORD_FLOOR"]
 
-#: relative volume accuracy the fits of closed solids and walls aim at (half the 1e-7 the
-#: thickened solids are held to against Steiner's formula)
-VOLUME_FIT = 5e-8
+#: relative volume accuracy the fits of closed solids and walls aim at (well inside the 1e-7 the
+#: thickened solids are held to against Steiner's formula; a 2-D fit reaches it through its
+#: mean deviation, which costs a few nodes, not the many a bound everywhere would)
+VOLUME_FIT = 5e-9
+
+#: relative volume accuracy guaranteed by curve fits (a bound everywhere, volume / area = scale)
+CURVE_FIT = 5e-8
+
+#: a solid's recorded tolerance is at least this times the part size: the cross-check's area and
+#: volume bound (measure_per_tolerance x tolerance / size) is then 1e-6 and its normal bound
+#: 1e-4 rad, which the fits meet without the many more spans (and the much slower checks) the
+#: 1e-6 rad floor of a tighter figure would take; the volume itself is fitted to VOLUME_FIT
+#: through the sheets' mean deviation
+RECORD_FLOOR = 1e-7
+
+
+@dataclass(frozen=True)
+class Target:
+    """What a fit is held to.
+
+    Attributes
+    ----------
+    distance : float
+        The largest parametric deviation allowed (absolute); the tolerance ``recorded``, from
+        which the cross-check's bounds follow.
+    recorded : float
+    angle : float
+        The normal angle (radians) the cross-check allows for that record; the fits meet it.
+    mean : float or None
+        For a closed solid or a wall: the bound on the mean signed normal deviation of a sheet,
+        what it moves the volume by per unit area (None when no volume depends on it); a surface
+        fit measures it (:func:`parasurf.brep.fit.fit_grid`).
+    tight : float
+        The distance a curve fit is held to everywhere (the pole curves of a sweep, a loft's
+        sections, offset profiles): cheap in one direction, and then a guaranteed bound on the
+        volume's error (``CURVE_FIT`` relative) without measuring a mean.
+    """
+
+    distance: float
+    recorded: float
+    angle: float
+    mean: float | None = None
+    tight: float | None = None
+
+    def __post_init__(self):
+        if self.tight is None:
+            object.__setattr__(self, "tight", self.distance)
 
 
 @dataclass
@@ -63,12 +108,15 @@ class Request:
         The caller's absolute fitting tolerance.
     notes : list of str
         Where builders record their decisions (shared with ``build``, in order).
+    fixed_target : Target, optional
+        Hold every fit to this (the sheet of a wall is fitted as its offsets are).
     """
 
     surface: Surface
     solid: Any
     given_tolerance: float | None
     notes: list
+    fixed_target: Target | None = None
 
     @functools.cached_property
     def size(self) -> float:
@@ -82,12 +130,32 @@ class Request:
             return self.given_tolerance
         return DEFAULT_TOLERANCES.approximation * self.size
 
-    def solid_tolerance(self, scale: float) -> float:
-        """The fitting tolerance of a solid with volume / boundary area = ``scale`` (r / 2 for a
-        round bar of radius r, t / 2 for a wall of thickness t): a boundary within e moves the
-        volume by at most area x e, so e = VOLUME_FIT x scale keeps the volume good to
-        VOLUME_FIT relative. Never looser than the tolerance asked."""
-        return min(self.tolerance, VOLUME_FIT * abs(scale))
+    def target(self, scale: float | None = None) -> Target:
+        """What a fit is held to: the tolerance, or for a solid with volume / boundary area = ``scale``
+        (r / 2 for a round bar of radius r, t / 2 for a wall of thickness t) a distance tight enough
+        for its volume -- a boundary within e moves the volume by at most area x e, so
+        e = VOLUME_FIT x scale keeps it good to VOLUME_FIT relative -- recorded as at least
+        ``RECORD_FLOOR`` times the part size, the distance the fits are held to everywhere (the
+        mean deviation then keeps the volume). Never looser than the tolerance asked."""
+        if self.fixed_target is not None:
+            return self.fixed_target
+        tol = self.tolerance
+        if scale is None:
+            return Target(tol, tol, self.angle_bound(tol))
+        mean = min(tol, VOLUME_FIT * abs(scale))
+        recorded = min(tol, max(mean, RECORD_FLOOR * self.size))
+        return Target(recorded, recorded, self.angle_bound(recorded), mean, min(recorded, CURVE_FIT * abs(scale)))
+
+    def record(self, target: Target, deviation: float, angle: float) -> float:
+        """The tolerance a fit records: the target's when no volume depends on it (an open sheet);
+        for a solid or a wall what was measured, with margin -- twice the largest deviation, and
+        enough that the cross-check's normal bound (angle_per_tolerance x tolerance / size) is twice
+        the largest normal angle measured -- and at least the mean's bound."""
+        if target.mean is None:
+            return target.recorded
+        t = DEFAULT_TOLERANCES
+        turn = 2.0 * angle * self.size / t.angle_per_tolerance if 2.0 * angle > t.angle else 0.0
+        return max(target.mean, 2.0 * deviation, turn)
 
     def angle_bound(self, tolerance: float) -> float:
         """The normal-angle bound (radians) the cross-check holds a build fitted to ``tolerance`` to
@@ -138,9 +206,9 @@ def make_solid(surface, request: Request) -> bool:
 def construct(surface, request: Request) -> Built:
     """The B-rep of ``surface``; the fallback fits a bicubic B-spline to a surface without a builder."""
     make_solid(surface, request)
-    tol = request.tolerance
-    fitted = fit.fit_patch(surface, *surface.domain, tol=tol,
-                           angle_tol=request.angle_bound(tol))
+    target = request.target()
+    tol = target.distance
+    fitted = fit.fit_patch(surface, *surface.domain, tol=tol, angle_tol=target.angle)
     (u0, u1), (v0, v1) = surface.domain
     return Built(make.face_from_surface(fitted.geom, 1e-7), False, float(tol), "fitted", identity_param,
                  [f"no exact kernel form for {type(surface).__name__}: B-spline interpolation at "

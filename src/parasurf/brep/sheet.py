@@ -40,6 +40,8 @@ class Patch:
         Measured parametric deviation from the analytic surface (0 when exact).
     bounds : (float, float, float, float) or None
         Kernel (U0, U1, V0, V1) of the face when not ``identity``.
+    angle : float
+        Measured (or bounded) angle between its normal and the analytic one (radians; 0 when exact).
     """
 
     u: tuple[float, float]
@@ -49,6 +51,7 @@ class Patch:
     exact: bool = True
     deviation: float = 0.0
     bounds: tuple | None = field(default=None)
+    angle: float = 0.0
 
     @property
     def kernel_bounds(self) -> tuple[float, float, float, float]:
@@ -140,8 +143,8 @@ def ruled_between(c0: Geom_BSplineCurve, c1: Geom_BSplineCurve):
     p0, w0, knots, degree = read_curve(a)
     p1, w1, _, _ = read_curve(b)
     if not np.allclose(w0, w1, rtol=1e-12, atol=0.0):
-        raise DifferentWeights("ruled_between",
-                               "the two curves have different weights; no exact ruled NURBS joins them")
+        raise DifferentWeights("ruled_between", "the two curves have different weights; no exact ruled NURBS "
+                                                "joins them")
     uk, um = convert.knots_and_mults(knots)
     args = (convert.array1_real([0.0, 1.0]), convert.array1_real(uk), convert.array1_int([2, 2]),
             convert.array1_int(um), 1, int(degree))

@@ -125,8 +125,8 @@ def ruled(s, request: Request, make_solid: bool) -> Built:
     curves have one exact B-spline form, else fitted per smooth piece; capped between closed sections."""
     _check_rulings(s, request.size)
     sections = lofts.Sections.pair(s.c0, s.c1)
-    tol = request.solid_tolerance(sweeps.section_scale(s.c0)) if make_solid else request.tolerance
-    b = lofts.loft_patches(sections, request, tol)
+    target = request.target(sweeps.section_scale(s.c0) if make_solid else None)
+    b = lofts.loft_patches(sections, request, target)
     b.kind = "ruled" if b.exact else "ruled-fitted"
     return lofts.capped(b, sections, request.size) if make_solid else b
 
@@ -193,9 +193,9 @@ def linear_coons(s, request: Request, make_solid: bool) -> Built:
     boundaries give a fitted B-spline."""
     spl = [curves.polynomial_spline(c) for c in (s.c_u0, s.c_u1, s.c_0w, s.c_1w)]
     if any(x is None or x.weights is not None for x in spl):
-        tol = request.tolerance
-        fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), tol=tol,
-                               angle_tol=request.angle_bound(tol))
+        target = request.target()
+        tol = target.distance
+        fitted = fit.fit_patch(s, (0.0, 1.0), (0.0, 1.0), tol=tol, angle_tol=target.angle)
         return Built(make.face_from_surface(fitted.geom, 1e-7), False, float(tol), "coons-linear-fitted",
                      identity_param, [f"Coons patch with non-polynomial boundaries: B-spline fitted at "
                                       f"{fitted.samples[0]} x {fitted.samples[1]} samples, deviation "

@@ -37,7 +37,7 @@ from ..analytic.surfaces.sweep import PathSweep, Sweep
 from ..errors import KernelError
 from ..kernel import convert, guard, topo
 from . import curves, fit, make, profiles
-from .registry import Built, Request, closes, construction, identity_param
+from .registry import Built, Request, Target, closes, construction, identity_param
 
 __all__: list[str] = []
 
@@ -67,7 +67,7 @@ def planar(points, size) -> bool:
 
 def section_scale(profile) -> float:
     """Area / perimeter of a closed planar profile (r / 2 for a circle): the volume / area of
-    its sweep, which sets the fit tolerance of a capped tube (``Request.solid_tolerance``)."""
+    its sweep, which sets the fit tolerance of a capped tube (``Request.target``)."""
     lo, hi = profile.domain
     p = profile.evaluate(np.unique(np.r_[np.linspace(lo, hi, 513), profile.breakpoints()]))
     c = p - p.mean(axis=0)
@@ -214,16 +214,23 @@ def pole_surface(spline: curves.Spline, knots_s: np.ndarray, coef: np.ndarray, d
 
 @dataclass
 class SweptSheets:
-    """Sheets swept through one family fit: ``geoms[span][spline index]``, the s-spans, the fits."""
+    """Sheets swept through one family fit: ``geoms[span][spline index]``, the s-spans, the fits, and
+    the pole curves' smallest speed |dD/ds| (their slope error over it bounds the normal's turn)."""
 
     splines: list
     spans: np.ndarray
     geoms: list
     fits: list
+    speed: float
 
     @property
     def deviation(self) -> float:
         return max(f.deviation for f in self.fits)
+
+    @property
+    def angle(self) -> float:
+        """A bound of the normal's turn: the largest slope error of a pole curve over the smallest speed."""
+        return max(f.slope_deviation for f in self.fits) / max(self.speed, 1e-300)
 
     @property
     def seconds(self) -> float:
@@ -237,12 +244,14 @@ class SweptSheets:
                               "BRepBuilderAPI_MakeFace (sweep)")
 
 
-def sweep_splines(surface, splines: list, request: Request, tol: float) -> SweptSheets:
+def sweep_splines(surface, splines: list, request: Request, target: Target) -> SweptSheets:
     """Sweep every spline (several sheets at once) with one fit of all their pole curves per s-span."""
     family = PoleCurves.of(surface, splines, request.size)
     s0, s1 = surface.domain[1]
     spans = np.unique(np.r_[s0, s1, surface.breakpoints()[1]].astype(np.float64))
-    slope_tol = request.angle_bound(tol) * family.speed(s0, s1)
+    tol = target.tight
+    speed = family.speed(s0, s1)
+    slope_tol = target.angle * speed
     sizes = np.cumsum([0] + [len(s.poles) for s in splines])
     geoms, fits = [], []
     for a, b in zip(spans[:-1], spans[1:]):
@@ -250,7 +259,7 @@ def sweep_splines(surface, splines: list, request: Request, tol: float) -> Swept
         fits.append(done)
         geoms.append([pole_surface(spl, done.knots, done.coefficients[:, sizes[i]:sizes[i + 1]], done.degree)
                       for i, spl in enumerate(splines)])
-    return SweptSheets(list(splines), spans, geoms, fits)
+    return SweptSheets(list(splines), spans, geoms, fits, speed)
 
 
 def _cap(swept: SweptSheets, pieces: list, index: dict, end: int):
@@ -275,16 +284,18 @@ def spline_indices(pieces: list) -> tuple[list, dict]:
     return splines, index
 
 
-def exact_profile(surface, pieces: list, make_solid: bool, request: Request, tol: float) -> Built:
+def exact_profile(surface, pieces: list, make_solid: bool, request: Request, target: Target) -> Built:
     """The sweep of a profile in exact B-spline form: pole curves fitted in s (module docstring)."""
     splines, index = spline_indices(pieces)
-    swept = sweep_splines(surface, splines, request, tol)
+    swept = sweep_splines(surface, splines, request, target)
+    tol = request.record(target, swept.deviation, swept.angle)
     faces = [swept.face(index[id(p.spline)], j, p.u) for j in range(len(swept.spans) - 1) for p in pieces]
     kind = {"helical": "sweep-helical", "path": "sweep-path"}.get(surface.kind, "sweep")
     frame = f" (frame {surface.frame})" if isinstance(surface, PathSweep) else ""
     notes = [f"{kind}{frame}: the profile exact ({len(pieces)} piece(s) in B-spline form), its pole curves "
              f"[P_i 1][T(s)] fitted in s over {len(swept.spans) - 1} span(s) ({max(f.nodes for f in swept.fits)} "
-             f"nodes at most), max deviation {swept.deviation:.3g} <= tolerance {tol:.3g}, {swept.seconds:.2f} s"]
+             f"nodes at most), max deviation {swept.deviation:.3g} <= {target.tight:.3g} (tolerance {tol:.3g}), "
+             f"{swept.seconds:.2f} s"]
     single = len(faces) == 1 and pieces[0].identity
     if single and not make_solid:
         return Built(faces[0], False, float(tol), kind, identity_param, notes, fit_seconds=swept.seconds)
@@ -296,7 +307,7 @@ def exact_profile(surface, pieces: list, make_solid: bool, request: Request, tol
     return Built(shape, False, float(tol), kind, None, notes, fit_seconds=swept.seconds)
 
 
-def fitted_patches(surface, make_solid: bool, request: Request, tol: float) -> Built:
+def fitted_patches(surface, make_solid: bool, request: Request, target: Target) -> Built:
     """Interpolating B-spline patches of the analytic surface, one per smooth span (no exact profile form)."""
     (t0, t1), (s0, s1) = surface.domain
     bu = np.unique(np.r_[t0, t1, profiles.c1_breaks(surface.profile)].astype(np.float64))
@@ -305,9 +316,11 @@ def fitted_patches(surface, make_solid: bool, request: Request, tol: float) -> B
         bu = np.array([bu[0], 0.5 * (bu[0] + bu[1]), bu[1]])  # a face closing on itself: see :mod:`.profiles`
     lin = _is_linear_span(surface.profile)
     fits = [[fit.fit_patch(surface, (bu[i], bu[i + 1]), (bv[j], bv[j + 1]), degree_u=1 if lin else fit.DEGREE,
-                           tol=tol, angle_tol=request.angle_bound(tol)) for j in range(len(bv) - 1)]
+                           tol=target.distance, angle_tol=target.angle, mean_tol=target.mean)
+             for j in range(len(bv) - 1)]
             for i in range(len(bu) - 1)]
     flat = [f for row in fits for f in row]
+    tol = request.record(target, max(f.deviation for f in flat), max(f.angle for f in flat))
     seconds = sum(f.seconds for f in flat)
     kind = {"helical": "sweep-helical", "path": "sweep-path"}.get(surface.kind, "sweep")
     notes = [f"{kind}: B-spline interpolation of the analytic surface at its own (t, s), {len(flat)} patch(es), "
@@ -333,8 +346,8 @@ def build(surface, request: Request, make_solid: bool) -> Built:
     check_path(surface, request.size)
     if surface.kind == "translation":
         return translation(surface, make_solid)
-    tol = request.solid_tolerance(section_scale(surface.profile)) if make_solid else request.tolerance
+    target = request.target(section_scale(surface.profile) if make_solid else None)
     pieces = profiles.spline_pieces(surface.profile, request.size)
     if pieces is None:
-        return fitted_patches(surface, make_solid, request, tol)
-    return exact_profile(surface, pieces, make_solid, request, tol)
+        return fitted_patches(surface, make_solid, request, target)
+    return exact_profile(surface, pieces, make_solid, request, target)

@@ -20,8 +20,8 @@ strip Q(s) + tau n(s) -- ruled, its rulings the straight normal segments. Per su
   refined where their measured error (and normal angle) is, and the rims ruled exactly between
   the two sheets' edge curves.
 
-Every fit aims at ``Request.solid_tolerance(t / 2)``: a side within e moves the volume by at
-most area x e, so the volume stays within ``VOLUME_FIT`` of Steiner's. A surface that closes
+Every fit aims at ``Request.target(t / 2)``: a side within e moves the volume by at most
+area x e, so the volume stays within ``VOLUME_FIT`` of Steiner's. A surface that closes
 (sphere, torus) has no rims: its two sheets bound a hollow solid.
 """
 from __future__ import annotations
@@ -43,7 +43,7 @@ from ..analytic.surfaces.sweep import Sweep
 from ..errors import KernelError
 from ..kernel import convert, guard, topo
 from . import curves, fit, make, profiles, revolve, sheet, sweeps
-from .registry import Request
+from .registry import Request, Target
 
 __all__ = ["Wall", "offsets", "wall"]
 
@@ -101,9 +101,9 @@ class OffsetPoints:
         return self.surface.grid(us, vs) + self.tau * self.normals(us, vs)
 
 
-def wall_tolerance(request: Request, taus) -> float:
-    """The fit tolerance of a wall of thickness tau1 - tau0 (see the module docstring)."""
-    return request.solid_tolerance(0.5 * (taus[1] - taus[0]))
+def wall_target(request: Request, taus) -> Target:
+    """What the fits of a wall of thickness tau1 - tau0 are held to (see the module docstring)."""
+    return request.target(0.5 * (taus[1] - taus[0]))
 
 
 # -- open sides of the domain and assembling two sheets ------------------------------------------
@@ -210,13 +210,14 @@ def _known(patches, u, v, tol: float):
     for p in patches or ():
         if p.identity and p.deviation <= tol and p.u[0] <= u[0] + 1e-12 and u[1] <= p.u[1] + 1e-12 \
                 and p.v[0] <= v[0] + 1e-12 and v[1] <= p.v[1] + 1e-12:
-            return sheet.Patch(u, v, p.geom, exact=p.exact, deviation=p.deviation)
+            return sheet.Patch(u, v, p.geom, exact=p.exact, deviation=p.deviation, angle=p.angle)
     return None
 
 
-def _fitted_sheet(surface, tau, us, vs, request: Request, tol: float, known=None) -> tuple[list, list]:
+def _fitted_sheet(surface, tau, us, vs, target: Target, known=None) -> tuple[list, list]:
     """A sheet as a grid of patches: the builder's exact ones at tau = 0 where it has them, else fits."""
     points = OffsetPoints(surface, tau)
+    tol = target.distance
     grid, fits = [], []
     for i in range(len(us) - 1):
         row = []
@@ -224,10 +225,10 @@ def _fitted_sheet(surface, tau, us, vs, request: Request, tol: float, known=None
             u, v = (float(us[i]), float(us[i + 1])), (float(vs[j]), float(vs[j + 1]))
             found = _known(known, u, v, tol) if tau == 0 else None
             if found is None:
-                done = fit.fit_grid(points, u, v, tol=tol, normals=points.normals,
-                                    angle_tol=request.angle_bound(tol))
+                done = fit.fit_grid(points, u, v, tol=tol, normals=points.normals, angle_tol=target.angle,
+                                    mean_tol=target.mean)
                 fits.append(done)
-                found = sheet.Patch(u, v, done.geom, exact=False, deviation=done.deviation)
+                found = sheet.Patch(u, v, done.geom, exact=False, deviation=done.deviation, angle=done.angle)
             row.append(found)
         grid.append(row)
     return grid, fits
@@ -235,20 +236,25 @@ def _fitted_sheet(surface, tau, us, vs, request: Request, tol: float, known=None
 
 def general_wall(surface, taus, request: Request, known=None) -> Wall:
     """Both sheets as patches (exact where the builder knows the sheet, else fitted), rims ruled between."""
-    tol = wall_tolerance(request, taus)
+    target = wall_target(request, taus)
     us, vs = layout(surface, request.size)
     sheets, fits = [], []
     for tau in taus:
-        grid, done = _fitted_sheet(surface, tau, us, vs, request, tol, known)
+        grid, done = _fitted_sheet(surface, tau, us, vs, target, known)
         sheets.append(grid)
         fits += done
-    deviation = max((f.deviation for f in fits), default=0.0)
+    patches = [p for grid in sheets for row in grid for p in row]
+    deviation = max(p.deviation for p in patches)
+    tol = request.record(target, deviation, max(p.angle for p in patches))
     seconds = sum(f.seconds for f in fits)
     shape = assemble(Sheets(surface, taus, tuple(sheets)), open_sides(surface), max(10 * tol, 1e-9 * request.size))
-    notes = [f"{len(fits)} offset face(s) fitted as B-spline surfaces to Q + tau n within {tol:.3g} (measured "
-             f"deviation {deviation:.3g}, normals within {request.angle_bound(tol):.3g} rad, {seconds:.2f} s); "
-             f"rims ruled between the sheets' edges"]
-    return Wall(shape, not fits, 0.0 if not fits else tol, deviation, seconds, notes)
+    mean = max((f.mean for f in fits), default=0.0)
+    notes = [f"{len(fits)} offset face(s) fitted as B-spline surfaces to Q + tau n within {target.distance:.3g} "
+             f"(measured deviation {deviation:.3g}, mean signed deviation {mean:.3g} <= {target.mean:.3g}, normals "
+             f"within {target.angle:.3g} rad, {seconds:.2f} s; tolerance {tol:.3g}); rims ruled between the sheets' "
+             "edges"]
+    exact = all(p.exact for p in patches)
+    return Wall(shape, exact, 0.0 if exact else tol, deviation, seconds, notes)
 
 
 @functools.singledispatch
@@ -296,8 +302,9 @@ def _circle_offset(piece, target, tol: float):
     return make.edge(g, piece.u0, piece.u1), 0.0
 
 
-def _offset_edges(pcs: list, profile, target, tol: float) -> tuple[list, list]:
-    """Edges of the offset profile: exact for lines and circles, else fitted per smooth span."""
+def _offset_edges(pcs: list, profile, target, tol: float, angle: float) -> tuple[list, list]:
+    """Edges of the offset profile: exact for lines and circles, else fitted per smooth span (its tangent
+    within ``angle``; the fits' turn is then their slope error over the profile's smallest speed)."""
     edges, fits = [], []
     for p in pcs:
         if p.kind == "line":
@@ -310,9 +317,10 @@ def _offset_edges(pcs: list, profile, target, tol: float) -> tuple[list, list]:
             continue
         cuts = np.unique(np.r_[p.t0, p.t1, [b for b in profile.breakpoints() if p.t0 < b < p.t1]])
         for a, b in zip(cuts[:-1], cuts[1:]):
-            done = fit.fit_curves(target, float(a), float(b), tol=tol)
-            fits.append(done)
-            spl = curves.Spline(np.asarray(done.coefficients), None, done.knots, done.degree)
+            speed = float(np.min(np.linalg.norm(target(np.linspace(a, b, 17))[1], axis=-1)))
+            done = fit.fit_curves(target, float(a), float(b), tol=tol, slope_tol=angle * speed)
+            fits.append((done, done.slope_deviation / max(speed, 1e-300)))
+            spl = curves.Spline(np.asarray(done.coefficients), None, done.knots, done.degree)  # U = t
             edges.append(make.edge(spl.geom()))
     return edges, fits
 
@@ -343,17 +351,19 @@ def _(surface: Revolution, taus, request: Request, known=None) -> Wall:
     an = revolve.check(surface, False, [])
     if not an.coplanar or an.crosses:
         return general_wall(surface, taus, request, known)
-    tol = wall_tolerance(request, taus)
+    target = wall_target(request, taus)
+    tol = target.tight
     meridian = _Meridian(surface.profile, np.cross(an.n, an.e1))
     pcs = curves.split(curves.pieces(surface.profile), profiles.c1_breaks(surface.profile))
     lo, hi = surface.profile.domain
     sides, fits, ends = [], [], []
     for tau in taus:
-        target = meridian.offset(tau)
-        edges, done = ([p.edge() for p in pcs], []) if tau == 0 else _offset_edges(pcs, surface.profile, target, tol)
+        offset = meridian.offset(tau)
+        edges, done = ([p.edge() for p in pcs], []) if tau == 0 else \
+            _offset_edges(pcs, surface.profile, offset, tol, target.angle)
         sides.append(edges)
         fits += done
-        ends.append(target(np.array([lo, hi]))[0])
+        ends.append(offset(np.array([lo, hi]))[0])
     face = _region(sides, an.closed, tuple(ends))
     with guard.kernel("BRepPrimAPI_MakeRevol (wall)"):
         shape = guard.done(BRepPrimAPI_MakeRevol(face, convert.ax1(an.a0, an.n), float(surface.angle), True),
@@ -361,12 +371,13 @@ def _(surface: Revolution, taus, request: Request, known=None) -> Wall:
     solid = topo.first(shape, "solid")
     if solid is None:
         raise KernelError("BRepPrimAPI_MakeRevol (wall)", "revolving the wall's meridian region gave no solid")
-    deviation, seconds = max((f.deviation for f in fits), default=0.0), sum(f.seconds for f in fits)
-    how = (f"{len(fits)} span(s) fitted within {tol:.3g} (measured {deviation:.3g}, {seconds:.2f} s)" if fits
-           else "exact (lines and circles: offsets are elementary surfaces)")
+    deviation, seconds = max((f.deviation for f, _ in fits), default=0.0), sum(f.seconds for f, _ in fits)
+    recorded = request.record(target, deviation, max((turn for _, turn in fits), default=0.0))
+    how = (f"{len(fits)} span(s) fitted within {tol:.3g} (measured {deviation:.3g}, {seconds:.2f} s; tolerance "
+           f"{recorded:.3g})" if fits else "exact (lines and circles: offsets are elementary surfaces)")
     notes = [f"wall: the meridian region between the offset profiles P + tau nu, tau in [{taus[0]:g}, {taus[1]:g}], "
              f"revolved; offset profiles {how}"]
-    return Wall(solid, not fits, tol if fits else 0.0, deviation, seconds, notes)
+    return Wall(solid, not fits, recorded if fits else 0.0, deviation, seconds, notes)
 
 
 # -- sweeps whose offsets are sweeps of offset profiles ------------------------------------------------------
@@ -395,21 +406,23 @@ def _offset_profile(surface, tau: float, size: float):
     return f
 
 
-def _offset_pieces(surface, pieces: list, tau: float, request: Request, tol: float):
-    """The sheet tau's profile pieces (moved exactly, else fitted where U is t), or None."""
+def _offset_pieces(surface, pieces: list, tau: float, request: Request, target: Target):
+    """The sheet tau's profile pieces (moved exactly, else fitted where U is t), or None; with the fits
+    as (CurveFit, the turn of its tangent: slope error over the offset profile's smallest speed)."""
     if tau == 0:
         return list(pieces), []
-    target = _offset_profile(surface, tau, request.size)
-    if target is None:
+    offset = _offset_profile(surface, tau, request.size)
+    if offset is None:
         return None
     out, fits = [], []
     for p in pieces:
-        moved = profiles.moved_piece(p, target, surface.profile, 1e-10 * request.size)
+        moved = profiles.moved_piece(p, offset, surface.profile, 1e-10 * request.size)
         if moved is None:
             if not p.identity:
                 return None
-            moved, done = profiles.fitted_piece(p, target, tol)
-            fits.append(done)
+            speed = float(np.min(np.linalg.norm(offset(np.linspace(*p.t, 17))[1], axis=-1)))
+            moved, done = profiles.fitted_piece(p, offset, target.tight, target.angle * speed)
+            fits.append((done, done.slope_deviation / max(speed, 1e-300)))
         out.append(moved)
     return out, fits
 
@@ -417,23 +430,26 @@ def _offset_pieces(surface, pieces: list, tau: float, request: Request, tol: flo
 @wall.register
 def _(surface: Sweep, taus, request: Request, known=None) -> Wall:
     """Both sheets swept with one pole-curve fit when the offsets are sweeps of offset profiles."""
-    tol = wall_tolerance(request, taus)
+    target = wall_target(request, taus)
     pieces = profiles.spline_pieces(surface.profile, request.size)
-    found = None if pieces is None else [_offset_pieces(surface, pieces, tau, request, tol) for tau in taus]
+    found = None if pieces is None else [_offset_pieces(surface, pieces, tau, request, target) for tau in taus]
     if found is None or any(f is None for f in found):
         return general_wall(surface, taus, request, known)
     sides_pieces = [f[0] for f in found]
     splines, index = sweeps.spline_indices(sides_pieces[0] + sides_pieces[1])
-    swept = sweeps.sweep_splines(surface, splines, request, tol)
+    swept = sweeps.sweep_splines(surface, splines, request, target)
     spans = swept.spans
     grids = [[[sheet.Patch(p.t, (float(spans[j]), float(spans[j + 1])), swept.geoms[j][index[id(p.spline)]],
                            identity=False, exact=False,
                            bounds=(p.u[0], p.u[1], float(spans[j]), float(spans[j + 1])))
                for j in range(len(spans) - 1)] for p in side] for side in sides_pieces]
-    shape = assemble(Sheets(surface, taus, tuple(grids)), open_sides(surface), max(10 * tol, 1e-9 * request.size))
     fits = [f for side in found for f in side[1]]
-    seconds = swept.seconds + sum(f.seconds for f in fits)
+    # a fitted offset profile is swept exactly: its error adds to the pole curves' (a rigid frame keeps lengths)
+    deviation = swept.deviation + max((f.deviation for f, _ in fits), default=0.0)
+    tol = request.record(target, deviation, swept.angle + max((turn for _, turn in fits), default=0.0))
+    shape = assemble(Sheets(surface, taus, tuple(grids)), open_sides(surface), max(10 * tol, 1e-9 * request.size))
+    seconds = swept.seconds + sum(f.seconds for f, _ in fits)
     notes = [f"wall: both sheets swept as offset profiles (tau in [{taus[0]:g}, {taus[1]:g}]; {len(fits)} offset "
-             f"piece(s) fitted, the rest exact), pole curves fitted within {tol:.3g} (measured "
-             f"{swept.deviation:.3g}), {seconds:.2f} s; rims ruled between the sheets' edges"]
-    return Wall(shape, False, tol, swept.deviation, seconds, notes)
+             f"piece(s) fitted, the rest exact), pole curves fitted within {target.tight:.3g} (measured "
+             f"{deviation:.3g}), {seconds:.2f} s; tolerance {tol:.3g}; rims ruled between the sheets' edges"]
+    return Wall(shape, False, tol, deviation, seconds, notes)
