@@ -316,6 +316,12 @@ def _cuts(e: _Errors, grid: _Grid, tol: float, angle_tol: float | None):
     return cut_u, cut_v
 
 
+def _meets(points: Callable, normals: Callable | None, grid, tol: float, angle_tol: float | None) -> bool:
+    """Whether the fit meets ``tol`` (and ``angle_tol``) at the dense verification samples."""
+    e = _surface_errors(points, normals, grid, _VERIFY, False)
+    return bool(e.err.max() <= tol and (e.angle is None or angle_tol is None or e.angle.max() <= angle_tol))
+
+
 def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degree_v: int = DEGREE, tol: float,
              normals: Callable | None = None, angle_tol: float | None = None, mean_tol: float | None = None,
              start=(9, 9), max_samples: int = 1025) -> Fit:
@@ -361,6 +367,12 @@ def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degr
             continue
         verified = False
         if len(us) + (cut_u - 1).sum() > max_samples or len(vs) + (cut_v - 1).sum() > max_samples:
+            if bound < tol and _meets(points, normals, grid, tol, angle_tol):
+                # the cap stops the chase of mean_tol (the bound halved below tol), but the fit meets
+                # tol and angle_tol themselves; its mean deviation is returned for the volume check
+                e = _surface_errors(points, normals, grid, _VERIFY, mean_tol is not None)
+                mean = e.mean if e.mean is not None else mean
+                break
             raise KernelError("fit_patch", f"could not fit within {tol:.3g} (deviation {e.err.max():.3g} at "
                                            f"{len(us)} x {len(vs)} samples)")
         us, vs = _subdivide(us, cut_u), _subdivide(vs, cut_v)
