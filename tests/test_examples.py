@@ -206,14 +206,12 @@ def test_solids_close(path, name):
         ends = prof.evaluate(np.array([t0, t1]))
         size = float(np.ptp(prof.evaluate(np.linspace(t0, t1, 65)), axis=0).max())
         if np.linalg.norm(ends[0] - ends[1]) <= EXACT * size:
-            assert math.isclose(s.angle, 2 * math.pi), "closed profile but not a full turn"
-            return
+            return  # any angle: a partial turn is capped with its planar meridian sections (issue 8)
         a = np.asarray(s.axis_point, dtype=float)
         d = np.asarray(s.axis_direction, dtype=float)
         off = (ends - a) - np.outer((ends - a) @ d, d)
         assert np.all(np.linalg.norm(off, axis=1) <= EXACT * size), \
-            f"{name}: profile neither closes nor ends on the axis ({ends.tolist()})"
-        assert math.isclose(s.angle, 2 * math.pi)
+            f"{name}: profile neither closes nor ends on the axis ({ends.tolist()})"  # any angle (issue 8)
     elif (sweep is not None and isinstance(s, sweep)) or (path_sweep is not None and isinstance(s, path_sweep)):
         prof = s.profile
         t0, t1 = prof.domain
