@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -20,9 +21,12 @@ REPO = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def wheel_site(tmp_path_factory):
     root = tmp_path_factory.mktemp("wheel")
-    dist, site = root / "dist", root / "site"
+    dist, site, tree = root / "dist", root / "site", root / "tree"
+    # built from a copy without build/ and egg-info: setuptools would reuse a stale build/lib
+    shutil.copytree(REPO, tree, ignore=shutil.ignore_patterns(".venv", "build", "dist", "out", ".git", "*.egg-info",
+                                                               "__pycache__", ".pytest_cache", ".hypothesis"))
     pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
-    subprocess.run(pip + ["wheel", "--no-deps", "-w", str(dist), str(REPO)],
+    subprocess.run(pip + ["wheel", "--no-deps", "-w", str(dist), str(tree)],
                    check=True, capture_output=True, timeout=600)
     wheel = next(dist.glob("parasurf-*.whl"))
     subprocess.run(pip + ["install", "--no-deps", "--target", str(site), str(wheel)],
