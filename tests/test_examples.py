@@ -19,7 +19,6 @@ The B-rep path (build, cross-check, STEP) of every example is the gallery test's
 """
 from __future__ import annotations
 
-import math
 import re
 import runpy
 from pathlib import Path
