@@ -86,7 +86,9 @@ def test_approximated_helical_sweep_passes_within_its_tolerance():
     r = cross_check(s, samples=(16, 24))
     _ok(r)
     assert not r.exact
-    assert r.tolerance > 1e-9 * r.size
+    # the fit records what it measured (tighter since the fits refine where their error is: 7.4e-9
+    # here, under 1e-9 of the size); the check holds the B-rep to that recorded figure
+    assert 0 < r.max_distance <= r.tolerance
 
 
 # -- deliberate faults -----------------------------------------------------------------
