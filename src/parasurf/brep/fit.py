@@ -27,15 +27,14 @@ from ..analytic import basis
 from ..errors import KernelError
 from ..kernel import convert, guard
 
-__all__ = ["CurveFit", "Fit", "fit_curves", "fit_grid", "fit_patch", "design", "between", "boole_weights", "MARGIN",
-           "DEGREE", "QUARTERS"]
+__all__ = ["CurveFit", "Fit", "fit_curves", "fit_grid", "fit_patch", "MARGIN", "DEGREE"]
 
 #: a fit aims at this fraction of its tolerance, so that points between the measured ones stay within it
 MARGIN = 0.5
 #: the degree of the interpolating splines (except along straight directions: 1)
 DEGREE = 5
 #: the first check points (where cubic interpolation errs most) and the final, staggered ones
-_CHECK = QUARTERS = (0.25, 0.5, 0.75)
+_CHECK = (0.25, 0.5, 0.75)
 _VERIFY = (0.125, 0.375, 0.625, 0.875)
 
 
@@ -47,34 +46,24 @@ def _interp(x: np.ndarray, y: np.ndarray, k: int, axis: int):
     return np.asarray(s.t), np.asarray(s.c), k
 
 
-def design(x: np.ndarray, knots: np.ndarray, k: int, nder: int = 0) -> np.ndarray:
+def _design(x: np.ndarray, knots: np.ndarray, k: int, nder: int = 0) -> np.ndarray:
     """Basis matrices (nder + 1, len(x), n) of the spline space at x (clipped into its domain)."""
     n = len(knots) - k - 1
     x = np.clip(np.asarray(x, dtype=np.float64), knots[k], knots[n])
     return basis.dense_basis(knots, k, n, x, nder)
 
 
-def between(x: np.ndarray, fractions) -> np.ndarray:
+def _between(x: np.ndarray, fractions) -> np.ndarray:
     """Points at ``fractions`` of every interval of the sorted nodes x, (len(x) - 1, len(fractions))."""
     return x[:-1, None] + np.diff(x)[:, None] * np.asarray(fractions)[None, :]
 
 
-#: only intervals whose error is within this factor of the worst are cut in one pass: an
-#: interpolant's error rings away from where it is large, and that ringing goes once the worst
-#: intervals are resolved, so cutting it at once would refine where the curve is plain
-WORST_SHARE = 1e-2
-#: at most this many sub-intervals per interval and pass (refinement stays local)
-MAX_CUT = 4
-
-
 def _pieces(ratio: np.ndarray, order: int) -> np.ndarray:
     """Sub-intervals per interval for errors ``ratio`` times their bound, converging as h^order:
-    (ratio)^(1/order) of them (at least 2, at most ``MAX_CUT``) where the bound is exceeded and the error
-    is within ``WORST_SHARE`` of the worst; 1 elsewhere."""
+    (ratio)^(1/order) of them (at least 2 where the bound is exceeded, at most 16; 1 elsewhere)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         k = np.ceil(np.maximum(ratio, 1.0) ** (1.0 / order) * 1.05)
-    worst = float(np.max(ratio, initial=0.0))
-    return np.where((ratio > 1.0) & (ratio >= WORST_SHARE * worst), np.clip(k, 2, MAX_CUT), 1).astype(int)
+    return np.where(ratio > 1.0, np.clip(k, 2, 16), 1).astype(int)
 
 
 def _subdivide(x: np.ndarray, k: np.ndarray) -> np.ndarray:
@@ -114,15 +103,15 @@ class CurveFit:
 
     def evaluate(self, x, nder: int = 0) -> np.ndarray:
         """S^(nder)(x), (len(x), ...)."""
-        m = design(x, self.knots, self.degree, nder)[nder]
+        m = _design(x, self.knots, self.degree, nder)[nder]
         return np.tensordot(m, self.coefficients, axes=(1, 0))
 
 
 def _curve_errors(f, x, knots, coef, k, fractions, with_slopes):
     """Per-interval (value error, slope error) of the interpolant at ``fractions`` of each interval."""
-    xc = between(x, fractions)
+    xc = _between(x, fractions)
     values, slopes = f(xc.ravel())
-    m = design(xc.ravel(), knots, k, 1 if with_slopes else 0)
+    m = _design(xc.ravel(), knots, k, 1 if with_slopes else 0)
 
     def worst(a, b):
         d = np.linalg.norm(a - b, axis=-1).reshape((len(xc.ravel()), -1)).max(axis=1)
@@ -133,8 +122,7 @@ def _curve_errors(f, x, knots, coef, k, fractions, with_slopes):
 
 
 def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: float | None = None,
-               degree: int = DEGREE, start: int = 9, max_nodes: int = 4097, mean: Callable | None = None,
-               mean_tol: float | None = None) -> CurveFit:
+               degree: int = DEGREE, start: int = 9, max_nodes: int = 4097) -> CurveFit:
     """Interpolating B-splines of the curves ``f`` over [lo, hi], within ``tol`` (and ``slope_tol``).
 
     Parameters
@@ -151,10 +139,6 @@ def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: floa
     degree : int
         1 where f is linear in x (two nodes are exact), else 3 or 5 (the default: quintic
         interpolation converges as h^6, needing far fewer nodes at tight tolerances).
-    mean, mean_tol : callable and float, optional
-        ``mean(x, knots, coefficients, degree)``: what the candidate moves a volume by per unit
-        area (the mean signed normal deviation of the surface the curves make); while it exceeds
-        ``mean_tol`` the distance bound is halved below the largest error (as in :func:`fit_grid`).
 
     Returns
     -------
@@ -168,14 +152,12 @@ def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: floa
     clock = time.perf_counter()
     x = np.linspace(lo, hi, 2 if degree == 1 else start)
     with_slopes = slope_tol is not None
-    verified, bound = False, tol
+    verified = False
     while True:
         values, _ = f(x)
         knots, coef, k = _interp(x, values, degree, 0)
         err, serr = _curve_errors(f, x, knots, coef, k, _VERIFY if verified else _CHECK, with_slopes)
-        if mean is not None and not verified and mean(x, knots, coef, k) > MARGIN * mean_tol:
-            bound = min(bound, 0.5 * float(err.max()) / MARGIN)
-        cuts = _pieces(err / (MARGIN * bound), k + 1)
+        cuts = _pieces(err / (MARGIN * tol), k + 1)
         if with_slopes:
             cuts = np.maximum(cuts, _pieces(serr / (MARGIN * slope_tol), k))
         if not (cuts > 1).any():
@@ -231,7 +213,7 @@ class _Grid:
         return cls(us, vs, tu, tv, ku, kv, np.swapaxes(c2, 0, 1))  # c2 has the v axis first
 
     def values(self, um, vm, nder: int = 0):
-        bu, bv = design(um, self.tu, self.ku, nder), design(vm, self.tv, self.kv, nder)
+        bu, bv = _design(um, self.tu, self.ku, nder), _design(vm, self.tv, self.kv, nder)
 
         def tensor(mu, mv):  # sum_ij mu_ai mv_bj c_ij, contracted one direction at a time
             return np.tensordot(np.tensordot(mu, self.coef, axes=(1, 0)), mv, axes=(1, 1)).swapaxes(1, 2)
@@ -281,7 +263,7 @@ class _Errors:
     mean: float | None
 
 
-def boole_weights(x: np.ndarray) -> np.ndarray:
+def _boole(x: np.ndarray) -> np.ndarray:
     """Weights of Boole's rule on the nodes x and the quarter points between them (4 len(x) - 3 points)."""
     w = np.zeros(4 * len(x) - 3)
     for i, h in enumerate(np.diff(x)):
@@ -291,8 +273,8 @@ def boole_weights(x: np.ndarray) -> np.ndarray:
 
 def _surface_errors(points, normals, grid: _Grid, fractions, with_mean: bool) -> _Errors:
     """The errors at the nodes and ``fractions`` of every interval (the mean only on the quarter points)."""
-    um = np.unique(np.r_[grid.us, between(grid.us, fractions).ravel()])
-    vm = np.unique(np.r_[grid.vs, between(grid.vs, fractions).ravel()])
+    um = np.unique(np.r_[grid.us, _between(grid.us, fractions).ravel()])
+    vm = np.unique(np.r_[grid.vs, _between(grid.vs, fractions).ravel()])
     s, tangents = grid.values(um, vm, 1 if normals is not None else 0)
     diff = points(um, vm) - s
     err = np.linalg.norm(diff, axis=-1)
@@ -308,7 +290,7 @@ def _surface_errors(points, normals, grid: _Grid, fractions, with_mean: bool) ->
                                 / np.maximum(np.linalg.norm(d, axis=-1), 1e-300), nan=0.0) for d in tangents)
     mean = None
     if with_mean and fractions == _CHECK:
-        wu, wv = boole_weights(grid.us), boole_weights(grid.vs)
+        wu, wv = _boole(grid.us), _boole(grid.vs)
         flux = wu @ (np.einsum("...i,...i->...", diff, n_fit) * da) @ wv
         mean = abs(float(flux)) / max(float(wu @ da @ wv), 1e-300)
     return _Errors(um, vm, err, angle, tilts, mean)

@@ -56,10 +56,9 @@ class Target:
         what it moves the volume by per unit area (None when no volume depends on it); a surface
         fit measures it (:func:`parasurf.brep.fit.fit_grid`).
     tight : float
-        The distance a curve fit is held to everywhere where it does not measure the mean of the
-        surface it makes (a loft's sections, offset profiles): cheap in one direction, and a
-        guaranteed bound on the volume's error (``CURVE_FIT`` relative). The pole curves of a
-        sweep measure their sheets' mean instead (:class:`parasurf.brep.sweeps.SheetMeans`).
+        The distance a curve fit is held to everywhere (the pole curves of a sweep, a loft's
+        sections, offset profiles): cheap in one direction, and then a guaranteed bound on the
+        volume's error (``CURVE_FIT`` relative) without measuring a mean.
     """
 
     distance: float

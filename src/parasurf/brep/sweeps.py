@@ -198,49 +198,6 @@ class PoleCurves:
         return float(np.min(np.linalg.norm(slopes, axis=-1)))
 
 
-def _rational_basis(spl: curves.Spline, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """R_i(u) and R_i'(u), each (len(u), n), of a (rational) spline: w_i N_i / sum w_j N_j."""
-    from ..analytic import basis
-    n = basis.dense_basis(spl.knots, spl.degree, len(spl.poles), u, 1)
-    if spl.weights is None:
-        return n[0], n[1]
-    h, dh = n[0] * spl.weights, n[1] * spl.weights
-    total, dtotal = h.sum(axis=1, keepdims=True), dh.sum(axis=1, keepdims=True)
-    return h / total, (dh * total - h * dtotal) / total ** 2
-
-
-@dataclass(frozen=True)
-class SheetMeans:
-    """The mean signed normal deviation of the swept sheets of a candidate pole-curve fit: what each
-    moves a volume by per unit area (the largest of them), by Gauss-Legendre across each spline's knot
-    spans and Boole's rule on the quarter points of the fit's nodes along s."""
-
-    family: PoleCurves
-    splines: list
-
-    def __call__(self, x, knots, coef, degree) -> float:
-        s = np.unique(np.r_[x, fit.between(x, fit.QUARTERS).ravel()])
-        ws = fit.boole_weights(x)
-        exact, _ = self.family(s)
-        m = fit.design(s, knots, degree, 1)
-        fitted, slope = np.tensordot(m[0], coef, axes=(1, 0)), np.tensordot(m[1], coef, axes=(1, 0))
-        worst, start = 0.0, 0
-        g, gw = np.polynomial.legendre.leggauss(8)
-        for spl in self.splines:
-            part = slice(start, start + len(spl.poles))
-            start += len(spl.poles)
-            edges = np.unique(spl.knots)
-            u = (edges[:-1, None] + (edges[1:] - edges[:-1])[:, None] * (g + 1) / 2).ravel()
-            wu = ((edges[1:] - edges[:-1])[:, None] * gw / 2).ravel()
-            r, dr = _rational_basis(spl, u)
-            err = np.einsum("ui,sij->usj", r, fitted[:, part] - exact[:, part])
-            big = np.cross(np.einsum("ui,sij->usj", dr, fitted[:, part]), np.einsum("ui,sij->usj", r, slope[:, part]))
-            da = np.linalg.norm(big, axis=-1)
-            flux = wu @ np.einsum("usj,usj->us", err, big) @ ws
-            worst = max(worst, abs(float(flux)) / max(float(wu @ da @ ws), 1e-300))
-        return worst
-
-
 def pole_surface(spline: curves.Spline, knots_s: np.ndarray, coef: np.ndarray, degree_s: int):
     """Geom_BSplineSurface sum R_i(U) D~_i(s): the spline in U, the fitted pole curves (n_s, n_i, 3) in V."""
     net = np.swapaxes(coef, 0, 1)
@@ -292,16 +249,13 @@ def sweep_splines(surface, splines: list, request: Request, target: Target) -> S
     family = PoleCurves.of(surface, splines, request.size)
     s0, s1 = surface.domain[1]
     spans = np.unique(np.r_[s0, s1, surface.breakpoints()[1]].astype(np.float64))
+    tol = target.tight
     speed = family.speed(s0, s1)
     slope_tol = target.angle * speed
     sizes = np.cumsum([0] + [len(s.poles) for s in splines])
-    # a solid's or wall's volume: measured as the sheets' mean deviation, the distance bound stays the recorded one
-    means = SheetMeans(family, list(splines)) if target.mean is not None else None
-    tol = target.distance if means is not None else target.tight
     geoms, fits = [], []
     for a, b in zip(spans[:-1], spans[1:]):
-        done = fit.fit_curves(family, float(a), float(b), tol=tol, slope_tol=slope_tol, degree=fit.DEGREE,
-                              mean=means, mean_tol=target.mean)
+        done = fit.fit_curves(family, float(a), float(b), tol=tol, slope_tol=slope_tol, degree=fit.DEGREE)
         fits.append(done)
         geoms.append([pole_surface(spl, done.knots, done.coefficients[:, sizes[i]:sizes[i + 1]], done.degree)
                       for i, spl in enumerate(splines)])
