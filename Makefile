@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test test-fast lint demo bench clean
+.PHONY: install test test-fast test-heavy lint demo bench clean
 
 install: $(STAMP)
 
@@ -25,6 +25,10 @@ test: $(STAMP)
 # the fast loop: everything but the gallery, arris and browser tests (marked slow)
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
+
+# test plus the heavy tests (arris reading every fitted part in full: add tens of minutes)
+test-heavy: $(STAMP)
+	$(PY) -m pytest -q --heavy
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests examples benchmarks tools

@@ -13,11 +13,13 @@ folder; the tests then check its outcome independently of the code that produced
 """
 from __future__ import annotations
 
+import functools
 import io
 import json
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -68,17 +70,23 @@ def test_passed_parts_have_their_step_file(gallery):
             assert p["step"] == f"{p['name']}.step" and (out / p["step"]).is_file(), p["name"]
 
 
-def _occ_read(path: Path):
-    """(solid count, volume, area) of a STEP file read by OpenCascade's plain STEP reader.
+@functools.cache
+def _occ_file(path: Path) -> tuple[int, float, float, int, int]:
+    """(solid count, volume, area, B-spline poles, offset faces) of a STEP file read by
+    OpenCascade's plain STEP reader (read once per file and shared by the tests).
 
     Measured with :func:`parasurf.io.step.props`: OCCT's Gauss integration over the faces cut
     at their knots, since on whole B-spline faces OCCT's GProp misses by up to 1e-5 (the
     bottle's volume by 2.5e-5), more than the 1e-6 this test holds the file to.
     """
+    from OCP.BRep import BRep_Tool
+    from OCP.GeomAbs import GeomAbs_BSplineSurface, GeomAbs_OffsetSurface
+    from OCP.GeomAdaptor import GeomAdaptor_Surface
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader
-    from OCP.TopAbs import TopAbs_SOLID
+    from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
     from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
 
     from parasurf.io import step as _step
 
@@ -86,13 +94,25 @@ def _occ_read(path: Path):
     assert reader.ReadFile(str(path)) == IFSelect_RetDone, f"OpenCascade cannot read {path}"
     reader.TransferRoots()
     shape = reader.OneShape()
-    n_solids = 0
+    n_solids = poles = offsets = 0
     explorer = TopExp_Explorer(shape, TopAbs_SOLID)
     while explorer.More():
         n_solids += 1
         explorer.Next()
+    explorer = TopExp_Explorer(shape, TopAbs_FACE)
+    while explorer.More():
+        surface = GeomAdaptor_Surface(BRep_Tool.Surface_s(TopoDS.Face_s(explorer.Current())))
+        if surface.GetType() == GeomAbs_BSplineSurface:
+            poles += surface.NbUPoles() * surface.NbVPoles()
+        offsets += surface.GetType() == GeomAbs_OffsetSurface
+        explorer.Next()
     props = _step.props(shape)
-    return n_solids, (props.volume or 0.0), props.area
+    return n_solids, (props.volume or 0.0), props.area, poles, offsets
+
+
+def _occ_read(path: Path) -> tuple[int, float, float]:
+    """(solid count, volume, area) of a STEP file read by OpenCascade (see :func:`_occ_file`)."""
+    return _occ_file(path)[:3]
 
 
 def test_step_files_reread_by_opencascade(gallery):
@@ -113,37 +133,92 @@ def test_step_files_reread_by_opencascade(gallery):
     assert not problems, "\n".join(problems)
 
 
-def test_step_files_read_by_arris(gallery):
-    import arris
+#: what arris reads and measures in seconds: at most this many B-spline poles in a file and no
+#: offset faces. Past it arris needs minutes a file (the fitted sweeps and walls: 68 s for the funnel's
+#: offset faces, 510 s for the hull's 3286 poles, on this machine); ``make test-heavy`` reads those.
+ARRIS_LIGHT_POLES = 1000
+#: seconds one arris read may take before it counts as a hang (the light files take under 5 s)
+ARRIS_TIMEOUT = 300.0
 
-    problems, solids_seen = [], 0
+_ARRIS_CHILD = """
+import json, sys, arris
+model = arris.Model()
+try:
+    read = model.read_step(open(sys.argv[1]).read(), length_unit="mm", heal=False)
+except arris.StepError as exc:
+    print(json.dumps({"problem": f"arris cannot read the file: {type(exc).__name__}: {exc}"}))
+    raise SystemExit
+refused = [" ".join(s.refusal.message.split())[:160] for s in read.solids if not s.ok]
+bodies = [s.body for s in read.solids if s.ok and model.body_kind(s.body) == "solid"]
+volumes = [model.mass_properties(b).volume for b in bodies]
+print(json.dumps({"problem": f"arris refused a solid: {'; '.join(refused)}" if refused else None,
+                  "volume": sum(volumes) if volumes else None}))
+"""
+
+
+def _light(path: Path) -> bool:
+    poles, offsets = _occ_file(path)[3:]
+    return poles <= ARRIS_LIGHT_POLES and not offsets
+
+
+def _arris_volume(path: Path, timeout: float) -> tuple[float | None, str | None]:
+    """(solid volume, problem) of ``path`` read by arris in a child process, without healing.
+
+    ``heal=False``: a vertex or edge off its faces, or a face turned against its neighbours, is
+    refused rather than repaired -- a file meant for another CAD must not need repair. The child
+    process bounds a hang or a crash to ``timeout`` seconds and a one-line problem.
+    """
+    try:
+        done = subprocess.run([sys.executable, "-c", _ARRIS_CHILD, str(path)], capture_output=True,
+                              text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None, f"arris did not finish within {timeout:g} s"
+    if done.returncode != 0:
+        return None, f"arris exited {done.returncode}: {done.stderr.strip()[-300:]}"
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    return result.get("volume"), result["problem"]
+
+
+def _arris_problems(p: dict, path: Path, got: float | None) -> list[str]:
+    if got is None:
+        return [f"{p['name']}: arris read no solid, the report has volume {p['volume_brep']}"]
+    out = []
+    _, occ_volume, _ = _occ_read(path)
+    if abs(got - occ_volume) > REL * abs(occ_volume):
+        out.append(f"{p['name']}: arris volume {got!r}, OpenCascade {occ_volume!r}")
+    if p["volume_analytic"] is not None and abs(got - p["volume_analytic"]) > REL * abs(p["volume_analytic"]):
+        out.append(f"{p['name']}: arris volume {got!r}, analytic {p['volume_analytic']!r}")
+    return out
+
+
+def _arris_check(gallery, select, timeout: float = ARRIS_TIMEOUT) -> tuple[list[str], int]:
+    """(problems, solids compared) over the gallery parts for which ``select(part, path)`` holds."""
+    problems, seen = [], 0
     for p, path in _parts_with_step(gallery):
-        model = arris.Model()
-        try:
-            read = model.read_step(path.read_text(), length_unit="mm")
-        except arris.StepError as exc:
-            problems.append(f"{p['name']}: arris cannot read the file: {type(exc).__name__}: {exc}")
+        if not select(p, path):
             continue
-        refused = [" ".join(s.refusal.message.split())[:160] for s in read.solids if not s.ok]
-        if refused:
-            problems.append(f"{p['name']}: arris refused a solid: {'; '.join(refused)}")
-            continue
-        bodies = [s.body for s in read.solids]
-        volumes = [model.mass_properties(b).volume for b in bodies if model.body_kind(b) == "solid"]
-        if p["volume_brep"] is None:
-            continue
-        solids_seen += 1
-        if not volumes:
-            problems.append(f"{p['name']}: arris read no solid, the report has volume {p['volume_brep']}")
-            continue
-        got = sum(volumes)
-        n_occ, occ_volume, _ = _occ_read(path)
-        if abs(got - occ_volume) > REL * abs(occ_volume):
-            problems.append(f"{p['name']}: arris volume {got!r}, OpenCascade {occ_volume!r}")
-        if p["volume_analytic"] is not None and abs(got - p["volume_analytic"]) > REL * abs(p["volume_analytic"]):
-            problems.append(f"{p['name']}: arris volume {got!r}, analytic {p['volume_analytic']!r}")
+        got, problem = _arris_volume(path, timeout)
+        if problem:
+            problems.append(f"{p['name']}: {problem}")
+        elif p["volume_brep"] is not None:
+            seen += 1
+            problems += _arris_problems(p, path, got)
+    return problems, seen
+
+
+def test_step_files_read_by_arris(gallery):
+    """Every exact part, and every fitted part light enough for arris to read in seconds."""
+    problems, seen = _arris_check(gallery, lambda p, path: p["exact"] or _light(path))
     assert not problems, "\n".join(problems)
-    assert solids_seen > 0, "no solid part in the gallery to compare volumes on"
+    assert seen >= 10, f"only {seen} solids compared with arris"
+
+
+@pytest.mark.heavy
+def test_step_files_read_by_arris_in_full(gallery):
+    """The fitted parts the test above leaves out, read and measured by arris to the end (minutes each)."""
+    problems, seen = _arris_check(gallery, lambda p, path: not (p["exact"] or _light(path)), timeout=3600.0)
+    assert not problems, "\n".join(problems)
+    assert seen > 0
 
 
 def test_report_json_fields(gallery):

@@ -156,7 +156,7 @@ def _split_closed(shape: TopoDS_Shape) -> TopoDS_Shape:
         raise KernelError("ShapeUpgrade_ShapeDivideClosed", str(exc)) from None
     if out.IsNull():
         raise KernelError("ShapeUpgrade_ShapeDivideClosed", "returned a null shape")
-    return _segmented_closed_curves(out)
+    return out
 
 
 def prepared(shape: TopoDS_Shape, *, split_closed: bool) -> TopoDS_Shape:
@@ -170,7 +170,7 @@ def prepared(shape: TopoDS_Shape, *, split_closed: bool) -> TopoDS_Shape:
     validation properties on the product itself rather than on a shape aspect of it.
     The input is not touched.
     """
-    out = _split_closed(shape) if split_closed else shape
+    out = _segmented_closed_curves(_split_closed(shape) if split_closed else shape)
     return out if out.ShapeType() == TopAbs_COMPOUND else topo.compound([out])
 
 
@@ -202,10 +202,21 @@ def _segmented_closed_curves(shape: TopoDS_Shape) -> TopoDS_Shape:
                 continue
             seg = curve.Copy()
             seg.Segment(first, last)
-            builder.UpdateEdge(e, seg, loc, BRep_Tool.Tolerance_s(e))
+            if _same_curve(seg, curve, first, last, BRep_Tool.Tolerance_s(e)):
+                builder.UpdateEdge(e, seg, loc, BRep_Tool.Tolerance_s(e))
     except Exception as exc:  # noqa: BLE001
         raise KernelError("segment closed edge curves", str(exc)) from None
     return copy
+
+
+def _same_curve(seg, curve, first: float, last: float, tolerance: float) -> bool:
+    """Whether ``seg`` has ``curve``'s range and points over [first, last] (a periodic curve's
+    segment may be re-parametrised by a period; such an edge keeps its whole curve)."""
+    if abs(seg.FirstParameter() - first) > 1e-12 * (1 + abs(first)) or \
+            abs(seg.LastParameter() - last) > 1e-12 * (1 + abs(last)):
+        return False
+    ts = [first + (last - first) * k / 8 for k in range(9)]
+    return max(seg.Value(t).Distance(curve.Value(t)) for t in ts) <= 1e-3 * tolerance
 
 
 #: conics whose surfaces of revolution are written as their exact rational B-spline form
