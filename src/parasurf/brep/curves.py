@@ -39,6 +39,7 @@ from OCP.Geom import (
     Geom_BezierCurve,
     Geom_BSplineCurve,
     Geom_Circle,
+    Geom_Curve,
     Geom_Ellipse,
     Geom_Hyperbola,
     Geom_Parabola,
@@ -73,12 +74,13 @@ class Piece:
     known, else None; ``u0, u1`` is the kernel range of the edge.
     """
 
-    geom: object
+    geom: Geom_Curve
     t0: float
     t1: float
     u0: float
     u1: float
-    to_kernel: Callable[[np.ndarray], np.ndarray] | None
+    # called with t only (the lambdas bind their constants as default arguments, hence ``...``)
+    to_kernel: Callable[..., np.ndarray] | None
     kind: str
 
     def edge(self):

@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from OCP.Geom import Geom_BSplineSurface
@@ -159,6 +160,7 @@ def fit_curves(f: Callable, lo: float, hi: float, *, tol: float, slope_tol: floa
         err, serr = _curve_errors(f, x, knots, coef, k, _VERIFY if verified else _CHECK, with_slopes)
         cuts = _pieces(err / (MARGIN * tol), k + 1)
         if with_slopes:
+            assert slope_tol is not None  # with_slopes says so
             cuts = np.maximum(cuts, _pieces(serr / (MARGIN * slope_tol), k))
         if not (cuts > 1).any():
             if verified:
@@ -186,7 +188,7 @@ class Fit:
     volume by, per unit area; 0 when not measured).
     """
 
-    geom: object
+    geom: Geom_BSplineSurface
     deviation: float
     samples: tuple[int, int]
     angle: float = 0.0
@@ -322,7 +324,8 @@ def _meets(points: Callable, normals: Callable | None, grid, tol: float, angle_t
     return bool(e.err.max() <= tol and (e.angle is None or angle_tol is None or e.angle.max() <= angle_tol))
 
 
-def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degree_v: int = DEGREE, tol: float,
+def fit_grid(points: Callable, u_range: tuple[float, float], v_range: tuple[float, float], *,
+             degree_u: int = DEGREE, degree_v: int = DEGREE, tol: float,
              normals: Callable | None = None, angle_tol: float | None = None, mean_tol: float | None = None,
              start=(9, 9), max_samples: int = 1025) -> Fit:
     """Interpolating B-spline surface of ``points(us, vs) -> (nu, nv, 3)`` over the rectangle within ``tol``.
@@ -354,6 +357,7 @@ def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degr
         grid = _Grid.interpolate(points, us, vs, degree_u, degree_v)
         e = _surface_errors(points, normals, grid, _VERIFY if verified else _CHECK, mean_tol is not None)
         if e.mean is not None:
+            assert mean_tol is not None  # a mean is measured only when asked for
             mean = e.mean
             if mean > MARGIN * mean_tol:
                 bound = min(bound, 0.5 * float(e.err.max()) / MARGIN)
@@ -376,8 +380,8 @@ def fit_grid(points: Callable, u_range, v_range, *, degree_u: int = DEGREE, degr
             raise KernelError("fit_patch", f"could not fit within {tol:.3g} (deviation {e.err.max():.3g} at "
                                            f"{len(us)} x {len(vs)} samples)")
         us, vs = _subdivide(us, cut_u), _subdivide(vs, cut_v)
-    first = _surface_errors(points, normals, grid, _CHECK, False)
-    worst_angle = 0.0 if e.angle is None else float(max(e.angle.max(), first.angle.max()))
+    first = _surface_errors(points, normals, grid, _CHECK, False)  # angles whenever e has them (same normals)
+    worst_angle = 0.0 if e.angle is None else float(max(e.angle.max(), cast(np.ndarray, first.angle).max()))
     return Fit(grid.geom(), float(max(e.err.max(), first.err.max())), (len(us), len(vs)), worst_angle,
                time.perf_counter() - clock, mean)
 

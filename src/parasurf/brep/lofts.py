@@ -19,6 +19,7 @@ pair of neighbouring sections. Closed planar end sections cap the loft into a so
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from OCP.Geom import Geom_BSplineSurface
@@ -105,8 +106,11 @@ def _surface(sections: Sections, rows: np.ndarray, weights, knots_w: np.ndarray,
 def _exact_rows(sections: Sections):
     """(pole rows (N, n, 3), weights or None, w-knots, degree, identity) of sections with one exact
     B-spline form in w, or None (different parametrisations, or different weights)."""
-    found = [curves.rational_spline(c) for c in sections.curves]
-    if any(f is None for f in found) or len({f[1] for f in found}) != 1:
+    maybe = [curves.rational_spline(c) for c in sections.curves]
+    if any(f is None for f in maybe):
+        return None
+    found = cast("list[tuple[curves.Spline, tuple]]", maybe)  # none is None (checked above)
+    if len({f[1] for f in found}) != 1:
         return None
     geoms = sheet.compatible([f[0].reparametrized(0.0, 1.0).geom() for f in found])
     read = [sheet.read_curve(g) for g in geoms]
@@ -132,6 +136,7 @@ def _fitted_patches(sections: Sections, request: Request, target: Target) -> tup
     cuts = sections.cuts(request.size)
     _, slopes = sections.family(np.linspace(0.0, 1.0, 33))
     tol = target.tight
+    assert tol is not None  # set by Target.__post_init__
     slope_tol = target.angle * float(np.min(np.linalg.norm(slopes, axis=-1))) / grow
     speed = float(np.min(np.linalg.norm(slopes, axis=-1)))
     patches, worst, seconds = [], 0.0, 0.0
@@ -170,6 +175,7 @@ def loft_patches(sections: Sections, request: Request, target: Target) -> Built:
 
 def capped(b: Built, sections: Sections, size: float) -> Built:
     """Close a loft between closed planar end sections with planar caps (its edges at u = 0 and the end)."""
+    assert b.patches is not None  # b is from loft_patches, which always gives its patches
     first = [p for p in b.patches if p.u[0] == 0.0]
     last = [p for p in b.patches if p.u[1] == sections.span]
     faces = [p.face() for p in b.patches] + [sheet.cap(first, 0, 0), sheet.cap(last, 0, 1)]

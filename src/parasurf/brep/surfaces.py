@@ -217,8 +217,11 @@ def elliptic_cone(s, request: Request, make_solid: bool) -> Built:
     """Exact ruled NURBS (Eq. 6-32): the rational ellipse [a cos w, b sin w, c] (four exact rational
     quadratic quarter arcs) with its poles scaled by u about the apex for the rows u = lo, hi --
     every ruling is the line from the apex through the ellipse. Degree 1 in u, exact."""
-    spl, _ = curves.rational_spline(Ellipse(s.a, s.b, center=(0.0, 0.0, s.c)))
+    found = curves.rational_spline(Ellipse(s.a, s.b, center=(0.0, 0.0, s.c)))
+    assert found is not None  # an ellipse always has its rational form
+    spl, _ = found
     ell, w, knots, d = spl.poles, spl.weights, spl.knots, spl.degree
+    assert w is not None  # ... with weights
     lo, hi = s.u_range
     net = np.stack([lo * ell, hi * ell])
     weights = np.stack([w, w])

@@ -118,6 +118,7 @@ def translation(surface, make_solid: bool) -> Built:
             # the same curve as a B-spline (identical poles): BRepAlgoAPI_Check aborts on a
             # prism of a Geom_BezierCurve edge, not on the B-spline one
             spl = curves.polynomial_spline(surface.profile)
+            assert spl is not None  # a Bezier piece is made only from the profile's polynomial spline
             edges.append(make.edge(spl.geom(), p.u0, p.u1))
         else:
             edges.append(p.edge())
@@ -136,7 +137,7 @@ def translation(surface, make_solid: bool) -> Built:
 
 
 # -- the pole curves D_i(s) = [P_i 1][T(s)] ------------------------------------------------------
-def _anchors(surface, size: float) -> np.ndarray:
+def _anchors(surface: Sweep, size: float) -> np.ndarray:
     """Profile parameters t_k whose points are affinely independent and span the profile's affine
     hull (2 for a segment, 3 for a planar curve, 4 otherwise): greedy farthest points."""
     prof = surface.profile
@@ -176,7 +177,7 @@ class PoleCurves:
     ``lam`` (n, m) combines the swept anchor curves Q(t_k, s) (m of them) into the n pole curves.
     """
 
-    surface: object
+    surface: Sweep
     anchors: np.ndarray
     lam: np.ndarray
 
@@ -250,6 +251,7 @@ def sweep_splines(surface, splines: list, request: Request, target: Target) -> S
     s0, s1 = surface.domain[1]
     spans = np.unique(np.r_[s0, s1, surface.breakpoints()[1]].astype(np.float64))
     tol = target.tight
+    assert tol is not None  # set by Target.__post_init__
     speed = family.speed(s0, s1)
     slope_tol = target.angle * speed
     sizes = np.cumsum([0] + [len(s.poles) for s in splines])
@@ -276,7 +278,8 @@ def _cap(swept: SweptSheets, pieces: list, index: dict, end: int):
 
 def spline_indices(pieces: list) -> tuple[list, dict]:
     """The distinct splines of the pieces, in order, and each one's index by id."""
-    splines, index = [], {}
+    splines: list = []
+    index: dict[int, int] = {}
     for p in pieces:
         if id(p.spline) not in index:
             index[id(p.spline)] = len(splines)

@@ -353,6 +353,7 @@ def _(surface: Revolution, taus, request: Request, known=None) -> Wall:
         return general_wall(surface, taus, request, known)
     target = wall_target(request, taus)
     tol = target.tight
+    assert tol is not None  # set by Target.__post_init__
     meridian = _Meridian(surface.profile, np.cross(an.n, an.e1))
     pcs = curves.split(curves.pieces(surface.profile), profiles.c1_breaks(surface.profile))
     lo, hi = surface.profile.domain
@@ -406,7 +407,7 @@ def _offset_profile(surface, tau: float, size: float):
     return f
 
 
-def _offset_pieces(surface, pieces: list, tau: float, request: Request, target: Target):
+def _offset_pieces(surface, pieces: list[profiles.ProfilePiece], tau: float, request: Request, target: Target):
     """The sheet tau's profile pieces (moved exactly, else fitted where U is t), or None; with the fits
     as (CurveFit, the turn of its tangent: slope error over the offset profile's smallest speed)."""
     if tau == 0:
@@ -421,6 +422,7 @@ def _offset_pieces(surface, pieces: list, tau: float, request: Request, target: 
             if not p.identity:
                 return None
             speed = float(np.min(np.linalg.norm(offset(np.linspace(*p.t, 17))[1], axis=-1)))
+            assert target.tight is not None  # set by Target.__post_init__
             moved, done = profiles.fitted_piece(p, offset, target.tight, target.angle * speed)
             fits.append((done, done.slope_deviation / max(speed, 1e-300)))
         out.append(moved)
