@@ -1,13 +1,14 @@
 """A user's own B-rep, whatever holds it: build123d, CadQuery (Shape or Workplane), OCP, or a STEP file.
 
 :func:`foreign_shape` is a registry by type (``functools.singledispatch``): a path (``str`` or
-``os.PathLike``) is read by :func:`parasurf.kernel.exchange.read_step`, its product chosen by
-name when the file holds several (:func:`choose_product`); any shape object goes through
-:func:`parasurf.interop.shapes.topods` (build123d and CadQuery shapes, a CadQuery ``Workplane``,
-a ``TopoDS_Shape``). The result, :class:`ForeignShape`, says where the B-rep came from and is
-itself a shape to every consumer (its ``wrapped`` is the ``TopoDS_Shape``), so
-``cross_check(surface, shape=...)``, ``measure`` and the exports take it as they take a build123d
-shape. A file is read once per process while it is unchanged (:func:`step_entries`).
+``os.PathLike``) is read by :func:`parasurf.kernel.exchange.read_step_isolated` (the text checked,
+then OCCT in a child process with a time limit and a memory cap: the file is the user's, possibly
+damaged), its product chosen by name when the file holds several (:func:`choose_product`); any
+shape object goes through :func:`parasurf.interop.shapes.topods` (build123d and CadQuery shapes,
+a CadQuery ``Workplane``, a ``TopoDS_Shape``). The result, :class:`ForeignShape`, says where the
+B-rep came from and is itself a shape to every consumer (its ``wrapped`` is the ``TopoDS_Shape``),
+so ``cross_check(surface, shape=...)``, ``measure`` and the exports take it as they take a
+build123d shape. A file is read once per process while it is unchanged (:func:`step_entries`).
 """
 from __future__ import annotations
 
@@ -102,7 +103,7 @@ def _stamp(path: Path) -> tuple[int, int]:
 @functools.lru_cache(maxsize=16)
 def _read(path: str, stamp: tuple[int, int]) -> tuple:
     # ``stamp`` is in the key so that a file written again is read again
-    return tuple(exchange.read_step(path))
+    return tuple(exchange.read_step_isolated(path))
 
 
 def _step_path(path: Any, name: str) -> Path:
@@ -123,7 +124,9 @@ def step_entries(path: Any, *, name: str = "shape") -> tuple:
     ValueError
         ``path`` is no STEP file name or no file is there (the message names ``name``).
     KernelError
-        OpenCascade cannot read it (the reader's words).
+        The text check refuses it (a dangling or duplicated entity id, an overflowing number:
+        the entity is named), OpenCascade cannot read it (the reader's words), or the read timed
+        out, crashed or ran out of memory (:func:`parasurf.kernel.exchange.read_step_isolated`).
     """
     p = _step_path(path, name)
     return _read(str(p), _stamp(p))

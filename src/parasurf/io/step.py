@@ -452,8 +452,10 @@ def _count_validation_props(text: bytes) -> dict[str, int]:
 
 
 def _reread_step(tmp: str) -> list[exchange.ReadEntry]:
-    # A seam of its own so that tests can inject a verification failure.
-    return exchange.read_step(tmp)
+    # A seam of its own so that tests can inject a verification failure. Read in a child
+    # process (text checked, time-limited, memory-capped): a file OCCT hangs or crashes on
+    # is a failed verification, not a hung or dead export.
+    return exchange.read_step_isolated(tmp)
 
 
 def _text_checks(tmp: str, data: bytes, items: list[Item], options: StepOptions) -> int:

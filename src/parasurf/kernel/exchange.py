@@ -2,8 +2,11 @@
 
 :func:`build_doc` puts named, coloured shapes with their validation properties into an XCAF
 document; :func:`step_bytes` renders it as STEP Part 21 text in memory; :func:`read_step`
-reads a file back with names, colours and validation properties. Nothing here touches the
-target path of an export: atomicity and verification belong to :mod:`parasurf.io`.
+reads a file back with names, colours and validation properties, in this process;
+:func:`read_step_isolated` (from :mod:`parasurf.kernel.isolated_read`) checks the text first and
+reads it in a child process with a time limit and a memory cap, for files that may be damaged or
+hostile. Nothing here touches the target path of an export: atomicity and verification belong to
+:mod:`parasurf.io`.
 
 OCCT keeps its STEP writer settings (``write.step.unit``, ``write.step.schema``) and its
 message printers in process-wide state, and OCP 7.9.3 does not expose the
@@ -40,9 +43,10 @@ from OCP.XCAFDoc import (
 
 from ..errors import KernelError
 from . import convert, topo
+from .isolated_read import read_step_isolated
 from .props import Props, props, solid_props
 
-__all__ = ["DocEntry", "ReadEntry", "occt_settings", "build_doc", "step_bytes", "read_step"]
+__all__ = ["DocEntry", "ReadEntry", "occt_settings", "build_doc", "step_bytes", "read_step", "read_step_isolated"]
 
 _LOCK = threading.RLock()
 
