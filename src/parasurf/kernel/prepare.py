@@ -184,6 +184,11 @@ def _segmented_closed_curves(shape: TopoDS_Shape) -> TopoDS_Shape:
     (arris 0.9.1 refuses such an edge: "the edge's end is at 0 on its curve, not past its
     start"). ``Geom_BSplineCurve.Segment`` keeps the parametrisation, so the pcurves and the
     edge's range stay valid and the geometry is unchanged.
+
+    Only the edges with a vertex at the curve's closing point are segmented, since only there is
+    the vertex ambiguous. An interior piece is left on the whole curve: OCCT's STEP round trip of a
+    one-span rational segment starting inside the curve lost up to 12 mm^2 of 270595 mm^2 on the
+    rectangle-to-round transition (examples/flat/flat_transition.py), the ends' segments nothing.
     """
     try:
         copy = BRepBuilderAPI_Copy(shape, True, False).Shape()
@@ -198,7 +203,8 @@ def _segmented_closed_curves(shape: TopoDS_Shape) -> TopoDS_Shape:
                 continue
             c0, c1 = curve.FirstParameter(), curve.LastParameter()
             eps = 1e-12 * (c1 - c0)
-            if first <= c0 + eps and last >= c1 - eps:
+            at_start, at_end = first <= c0 + eps, last >= c1 - eps
+            if at_start == at_end:  # the whole curve, or an interior piece (no seam vertex)
                 continue
             seg = curve.Copy()
             seg.Segment(first, last)
