@@ -767,3 +767,27 @@ def test_expected_argument_is_checked(tmp_path, cube):
     with pytest.raises(ValueError, match=r"expected\[0\].tolerance"):
         export.export_step([("c", cube)], tmp_path / "c.step", expected=[_closed_form(tolerance=-1.0)])
     assert files(tmp_path) == []
+
+
+def test_topology_read_back_in_other_numbers_is_named():
+    """Solids, faces and distinct edges read back are counted against the shapes written."""
+    from types import SimpleNamespace
+
+    box = bd.Solid.make_box(1, 2, 3).wrapped             # 1 solid, 6 faces, 12 edges
+    cylinder = bd.Solid.make_cylinder(1, 2).wrapped      # 1 solid, 3 faces, 3 edges (seam included)
+    item = SimpleNamespace(name="bracket")
+    assert step._topology_problems([item], (box,), [SimpleNamespace(shape=box)]) == []
+    [problem] = step._topology_problems([item], (box,), [SimpleNamespace(shape=cylinder)])
+    assert problem == ("item 'bracket': read back {'solid': 1, 'face': 3, 'edge': 3}, "
+                       "wrote {'solid': 1, 'face': 6, 'edge': 12}")
+
+
+def test_written_file_reads_back_with_the_counts_written(tmp_path):
+    """End to end: a written box and cylinder pass the count check (it runs on every verified write)."""
+    target = tmp_path / "two.step"
+    report = export.export_step([("box", bd.Solid.make_box(1, 2, 3)), ("pin", bd.Solid.make_cylinder(1, 2))],
+                                target)
+    back = exchange.read_step(str(target))
+    faces = [parasurf.kernel.topo.count(b.shape, "face", unique=True) for b in back]
+    # the box's 6; the cylinder's 2 caps and its closed side divided in two for other readers (split_closed)
+    assert report.split_closed and faces == [it.n_faces for it in report.items] == [6, 4]

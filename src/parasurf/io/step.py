@@ -476,8 +476,25 @@ def _text_checks(tmp: str, data: bytes, items: list[Item], options: StepOptions)
     return sum(counts.values())
 
 
-def verified(tmp: str, data: bytes, items: list[Item], options: StepOptions) -> Verified:
-    """Check the temporary file: its text, then (``verify``) names, colours and properties re-read."""
+#: the sub-shapes whose numbers must come back as written
+_COUNTED = ("solid", "face", "edge")
+
+
+def _topology_problems(items: list[Item], written: tuple, back: list[exchange.ReadEntry]) -> list[str]:
+    """Items whose solids, faces or (distinct) edges read back in another number than written."""
+    bad = []
+    for it, shape, b in zip(items, written, back):
+        wrote = [topo.count(shape, kind, unique=True) for kind in _COUNTED]
+        read = [topo.count(b.shape, kind, unique=True) for kind in _COUNTED]
+        if wrote != read:
+            bad.append(f"item {it.name!r}: read back {dict(zip(_COUNTED, read))}, wrote {dict(zip(_COUNTED, wrote))}")
+    return bad
+
+
+def verified(tmp: str, data: bytes, items: list[Item], options: StepOptions, written: tuple | None = None
+             ) -> Verified:
+    """Check the temporary file: its text, then (``verify``) names, colours, properties and the
+    numbers of solids, faces and edges (against ``written``, the shapes as written) re-read."""
     n_props = _text_checks(tmp, data, items, options)
     if not options.verify:
         return Verified([None] * len(items), n_props)
@@ -493,6 +510,8 @@ def verified(tmp: str, data: bytes, items: list[Item], options: StepOptions) -> 
         deltas.append(d)
         formulas.append(formula)
         problems += _problems(it, b, d, options.tolerance, formula)
+    if written is not None:
+        problems += _topology_problems(items, written, back)
     if problems:
         raise CheckFailed("STEP re-import failed: " + "; ".join(problems))
     return Verified(deltas, n_props, formulas)
@@ -543,7 +562,8 @@ def write(items: list[Item], target: Path, options: StepOptions) -> StepReport:
         data = render(items, writing, options)
         try:
             result = atomic.atomic_write(target, atomic.bytes_producer(data),
-                                         functools.partial(verified, data=data, items=items, options=options))
+                                         functools.partial(verified, data=data, items=items, options=options,
+                                                           written=writing.shapes))
             break
         except CheckFailed as exc:
             if k + 1 == len(ways):
