@@ -100,3 +100,25 @@ def test_user_and_usage_errors_exit_2(argv, tmp_path, capsys):
     assert main(argv + ["-o", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_a_folder_another_run_holds_is_refused_and_left_alone(tmp_path, capsys, monkeypatch):
+    """parasurf flat takes the output folder's lock as build does: a busy folder gets one line, exit 2."""
+    from parasurf.app.outdir import claimed
+
+    monkeypatch.setenv("PARASURF_LOCK_WAIT", "0")
+    with claimed(tmp_path):
+        assert main(["flat", str(EXAMPLES / "flat_frustum_hopper.py"), "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the output folder is in use by another parasurf run" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".parasurf.lock"]
+
+
+def test_names_differing_only_in_case_are_refused(tmp_path, capsys):
+    script = tmp_path / "two.py"
+    script.write_text("import parasurf as ps\n"
+                      "PARTS = [ps.Part(name='Hop', surface=ps.Cone(1.0, 2.0, 3.0)),\n"
+                      "         ps.Part(name='hop', surface=ps.Cone(1.0, 2.0, 4.0))]\n")
+    assert main(["flat", str(script), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "Hop" in err and "hop" in err and not (tmp_path / "out" / "flat.json").exists()

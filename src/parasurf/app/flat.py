@@ -28,7 +28,8 @@ from typing import Any
 from ..analytic import develop as flat
 from ..errors import ParasurfError, UserError
 from ..io import atomic
-from ..part import Part
+from ..part import Part, name_key
+from .outdir import claimed
 
 __all__ = ["FlatOptions", "FlatStatus", "PatternRecord", "FlatRecord", "flat_part", "run_flat", "add_parser",
            "command", "EXIT_OK", "EXIT_FAILED"]
@@ -164,15 +165,16 @@ def run_flat(scripts: Any, outdir: Any, options: FlatOptions | None = None) -> d
 
     options = FlatOptions() if options is None else options
     loaded = [(str(s), part) for s in scripts for part in pipeline.load_parts(s)]
-    names = [p.name for _, p in loaded]
-    twice = sorted({n for n in names if names.count(n) > 1})
+    keys = [name_key(p.name) for _, p in loaded]
+    twice = sorted({p.name for _, p in loaded if keys.count(name_key(p.name)) > 1})
     if twice:
-        raise UserError(f"part name(s) used in more than one script: {', '.join(twice)}")
+        raise UserError(f"part name(s) used more than once (ignoring case): {', '.join(twice)}")
     outdir = Path(outdir)
     _prepare(outdir)
-    records = [flat_part(part, script, outdir, options) for script, part in loaded]
-    report = _report(records, options)
-    atomic.write_bytes(outdir / "flat.json", to_json(report).encode("utf-8"))
+    with claimed(outdir):  # one writer per folder, as for build (app/outdir.py)
+        records = [flat_part(part, script, outdir, options) for script, part in loaded]
+        report = _report(records, options)
+        atomic.write_bytes(outdir / "flat.json", to_json(report).encode("utf-8"))
     return report
 
 
