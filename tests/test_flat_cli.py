@@ -35,7 +35,9 @@ def hopper_run(tmp_path_factory):
 def test_hopper_uses_the_parts_thickness_and_the_default_kfactor(hopper_run):
     code, out, report = hopper_run
     assert code == 0
-    assert {p.name for p in out.iterdir()} == {"flat.json", "flat_frustum_hopper.dxf", "flat_frustum_hopper.svg"}
+    # the folder's lock file stays, as after build (app/outdir.py: removing it would let a third run in)
+    assert {p.name for p in out.iterdir()} == {".parasurf.lock", "flat.json", "flat_frustum_hopper.dxf",
+                                               "flat_frustum_hopper.svg"}
     # 3 mm plate (the part's thickness), K = 0.44: slant radii 125 + 1.76 and 500 + 1.76, 216 degrees
     arcs = _arcs(out / "flat_frustum_hopper.dxf")
     assert [r for r, _ in arcs] == pytest.approx([126.76, 501.76], rel=1e-12)
