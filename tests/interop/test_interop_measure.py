@@ -57,3 +57,21 @@ def test_refuses_what_is_no_shape():
         measure(42)
     with pytest.raises(ValueError, match="Workplane"):
         measure(cq.Workplane("XY"))
+
+
+def test_a_step_file_is_measured(tmp_path):
+    """A STEP path (str or Path): the mug written by CadQuery's own exporter, and two solids in one file."""
+    path = tmp_path / "mug.step"
+    cq.exporters.export(cq.Workplane("XY").add(cq.Shape.cast(ps.to_brep(ps.mug()).wrapped)), str(path))
+    m = measure(path)
+    assert m.volume == pytest.approx(MUG_VOLUME, rel=1e-9) and m.default_off
+    two = tmp_path / "two.stp"
+    # a 2 x 3 x 5 box and a cylinder r = 1, h = 2 beside it: 30 + 2 pi
+    pair = cq.Workplane("XY").box(2.0, 3.0, 5.0).union(cq.Workplane("XY").center(10, 0).circle(1.0).extrude(2.0))
+    cq.exporters.export(pair, str(two), exportType="STEP")
+    assert measure(str(two)).volume == pytest.approx(30.0 + 2 * math.pi, rel=1e-12)
+
+
+def test_a_missing_step_file_is_named(tmp_path):
+    with pytest.raises(ValueError, match="no STEP file at"):
+        measure(tmp_path / "nothing.step")

@@ -12,6 +12,7 @@ figures beside them, saying when those are off by more than :data:`DEFAULT_OFF`.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -100,12 +101,26 @@ def _volume_error(accurate: kernel_props.Props) -> float | None:
     return _relative_to(accurate.volume + accurate.volume_error, accurate.volume)
 
 
+def _step_shape(path: Any, accurate: kernel_props.Props | None) -> tuple[Any, kernel_props.Props | None]:
+    """The free shapes of a STEP file as one shape, and its accurate figures when the reader has them."""
+    from .foreign import step_entries
+
+    entries = step_entries(path)
+    if not entries:
+        raise ValueError(f"shape: the STEP file {str(path)!r} holds no shape")
+    if len(entries) == 1:
+        return entries[0].shape, entries[0].props if accurate is None else accurate
+    return topo.compound([entry.shape for entry in entries]), accurate
+
+
 def measure(shape: Any, *, accurate: kernel_props.Props | None = None) -> Measures:
     """Accurate area, volume and centroid of ``shape``, with error estimates and the kernel default beside them.
 
     Parameters
     ----------
-    shape : build123d Shape, cadquery Shape or Workplane, TopoDS_Shape or BrepBuild
+    shape : build123d Shape, cadquery Shape or Workplane, TopoDS_Shape, BrepBuild, or a STEP path
+        A STEP file (str or path-like, ``.step`` / ``.stp``) is read as untrusted input (in a
+        child process, references checked); its free shapes are measured together.
     accurate : Props, optional
         ``parasurf.kernel.props.props(shape)`` when it is at hand already (a STEP reader's
         figures): not computed again.
@@ -122,6 +137,8 @@ def measure(shape: Any, *, accurate: kernel_props.Props | None = None) -> Measur
     >>> abs(m.volume - 4.18879020478639) < 1e-9, m.volume_error < 1e-9
     (True, True)
     """
+    if isinstance(shape, (str, os.PathLike)):
+        shape, accurate = _step_shape(shape, accurate)
     shape = topods(shape)
     if accurate is None:
         accurate = kernel_props.props(shape)
