@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from _folders import locked_by_other  # shared with the other child-process tests
 from parasurf.app import outdir
 from parasurf.io import atomic
 
@@ -51,25 +52,9 @@ def _temporaries(out: Path) -> list[Path]:
     return sorted(p for p in out.rglob(".*") if atomic.is_temporary(p.name))
 
 
-def _lock_taken(out: Path) -> bool:
-    import fcntl
-
-    try:
-        fd = os.open(out / outdir.LOCK_NAME, os.O_RDONLY)
-    except FileNotFoundError:
-        return False
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        return True
-    finally:
-        os.close(fd)
-    return False
-
-
 def _reached(stage: str, out: Path, before: set) -> bool:
     if stage == "locked":
-        return _lock_taken(out)
+        return locked_by_other(out)
     return bool(set(_temporaries(out)) - before)
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from _folders import locked_by_other  # shared with the other child-process tests
 from parasurf.app import outdir, pipeline
 from parasurf.errors import UserError
 from parasurf.io import atomic
@@ -53,21 +54,6 @@ def _finish(proc: subprocess.Popen, timeout=300) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
-def _locked_by_other(folder: Path) -> bool:
-    """Whether another process holds the folder's lock (tried without waiting)."""
-    try:
-        fd = os.open(folder / outdir.LOCK_NAME, os.O_RDONLY)
-    except FileNotFoundError:
-        return False
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        return True
-    finally:
-        os.close(fd)
-    return False
-
-
 def _wait_for(predicate, proc: subprocess.Popen, timeout=120.0) -> None:
     deadline = time.monotonic() + timeout
     while not predicate():
@@ -86,7 +72,7 @@ def _step_radius(path: Path) -> float:
 def test_second_build_into_a_busy_folder_says_it_is_in_use(tmp_path):
     out = tmp_path / "out"
     first = _build(_sphere_script(tmp_path, "one", 1.0), out, env={atomic.PAUSE_VARIABLE: "locked=8"})
-    _wait_for(lambda: _locked_by_other(out), first)
+    _wait_for(lambda: locked_by_other(out), first)
     started = time.monotonic()
     code, stdout, stderr = _finish(_build(_sphere_script(tmp_path, "two", 2.0), out,
                                           env={"PARASURF_LOCK_WAIT": "1"}))
