@@ -72,15 +72,22 @@ def test_passed_parts_have_their_step_file(gallery):
 
 @functools.cache
 def _occ_file(path: Path) -> tuple[int, float, float, int, int]:
-    """(solid count, volume, area, B-spline poles, offset faces) of a STEP file read by
-    OpenCascade's plain STEP reader (read once per file and shared by the tests).
+    """(solid count, volume, area, B-spline poles, heavy faces) of a STEP file read by OpenCascade's
+    plain STEP reader (read once per file and shared by the tests). Heavy faces, for arris: offset
+    surfaces and surfaces of revolution of a B-spline profile of degree over
+    :data:`ARRIS_LIGHT_PROFILE_DEGREE`.
 
     Measured with :func:`parasurf.io.step.props`: OCCT's Gauss integration over the faces cut
     at their knots, since on whole B-spline faces OCCT's GProp misses by up to 1e-5 (the
     bottle's volume by 2.5e-5), more than the 1e-6 this test holds the file to.
     """
     from OCP.BRep import BRep_Tool
-    from OCP.GeomAbs import GeomAbs_BSplineSurface, GeomAbs_OffsetSurface
+    from OCP.GeomAbs import (
+        GeomAbs_BSplineCurve,
+        GeomAbs_BSplineSurface,
+        GeomAbs_OffsetSurface,
+        GeomAbs_SurfaceOfRevolution,
+    )
     from OCP.GeomAdaptor import GeomAdaptor_Surface
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader
@@ -104,7 +111,10 @@ def _occ_file(path: Path) -> tuple[int, float, float, int, int]:
         surface = GeomAdaptor_Surface(BRep_Tool.Surface_s(TopoDS.Face_s(explorer.Current())))
         if surface.GetType() == GeomAbs_BSplineSurface:
             poles += surface.NbUPoles() * surface.NbVPoles()
-        offsets += surface.GetType() == GeomAbs_OffsetSurface
+        offsets += surface.GetType() == GeomAbs_OffsetSurface or (
+            surface.GetType() == GeomAbs_SurfaceOfRevolution
+            and surface.BasisCurve().GetType() == GeomAbs_BSplineCurve
+            and surface.BasisCurve().Degree() > ARRIS_LIGHT_PROFILE_DEGREE)
         explorer.Next()
     props = _step.props(shape)
     return n_solids, (props.volume or 0.0), props.area, poles, offsets
@@ -133,10 +143,12 @@ def test_step_files_reread_by_opencascade(gallery):
     assert not problems, "\n".join(problems)
 
 
-#: what arris reads and measures in seconds: at most this many B-spline poles in a file and no
-#: offset faces. Past it arris needs minutes a file (the fitted sweeps and walls: 68 s for the funnel's
-#: offset faces, 510 s for the hull's 3286 poles, on this machine); ``make test-heavy`` reads those.
+#: what arris reads and measures in seconds: at most this many B-spline poles in a file, no offset
+#: faces and no surface of revolution of a curve of degree over 3. Past it arris needs minutes a file
+#: (the fitted sweeps and walls: 68 s for the funnel's revolved degree-5 wall profiles, 158 s for the
+#: duct wall's 2610 poles, 510 s for the hull's 3286, on this machine); ``make test-heavy`` reads those.
 ARRIS_LIGHT_POLES = 1000
+ARRIS_LIGHT_PROFILE_DEGREE = 3
 #: seconds one arris read may take before it counts as a hang (the light files take under 5 s)
 ARRIS_TIMEOUT = 300.0
 
