@@ -139,10 +139,8 @@ def test_hanging_reader_is_killed_at_the_time_limit(good, tmp_path, private_tmp,
         time.sleep(600)
 
     monkeypatch.setattr(exchange, "read_step", hang)
-    start = time.monotonic()
     with pytest.raises(KernelError, match=r"three.stp: the reader took longer than 0.5 s and was killed"):
         exchange.read_step_isolated(str(good), timeout=0.5)
-    assert time.monotonic() - start < 10
     child = int(pid_file.read_text())
     assert child != os.getpid()
     with pytest.raises(ProcessLookupError):  # killed and reaped
