@@ -62,6 +62,9 @@ _INT_MAX = 2**31 - 1
 
 _OPERATION = "read STEP"
 
+#: the signals the child takes with their default action (held across the fork)
+_QUIET = {signal.SIGTERM, signal.SIGINT}
+
 #: a Part 21 string (quotes doubled inside), and a string or a comment
 _STRING = re.compile(rb"'[^']*(?:''[^']*)*'")
 _STRING_OR_COMMENT = re.compile(rb"('[^']*(?:''[^']*)*')|/\*.*?\*/", re.S)
@@ -220,6 +223,11 @@ def _outcome(path: str, folder: Path) -> tuple:
 def _child(path: str, folder: str, memory_mb: int) -> None:
     """The child's work: cap the memory, read, leave the outcome in ``folder``/outcome.pickle."""
     faulthandler.disable()  # a crash is the parent's one-line report, not a traceback dump here
+    # the parent's SIGTERM / Ctrl-C handlers are the parent's: a signal to the process group ends
+    # the child quietly, and the parent reports the run as terminated
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _QUIET)  # blocked across the fork by _run_child
     _cap_memory(memory_mb)
     try:
         outcome = _outcome(path, Path(folder))
@@ -276,8 +284,18 @@ def _run_child(context, path: str, folder: Path, timeout: float, memory_mb: int)
 
     with _LOCK:
         process = context.Process(target=_child, args=(path, str(folder), memory_mb), daemon=True)
-        process.start()
-    process.join(timeout)
+        # no SIGTERM / SIGINT between the fork and the child's own handlers: held until then
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, _QUIET)
+        try:
+            process.start()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+    try:
+        process.join(timeout)
+    except BaseException:  # the parent interrupted (SIGTERM, Ctrl-C): the reader goes with it
+        process.kill()
+        process.join(_REAP_SECONDS)
+        raise
     if process.exitcode is None:
         process.kill()
         process.join(_REAP_SECONDS)
