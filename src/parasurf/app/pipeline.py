@@ -28,6 +28,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..io import atomic
+from ..kernel import memo
 from ..part import Part
 from .against import (
     AgainstFiles,
@@ -148,10 +149,10 @@ def _export(fmt: str, part: Part, checked: _Checked, path: Path, unit: str):
     return export.export_gltf(items, path)
 
 
-def _project_distances(built, surface, grid, offset: float = 0.0):
+def _project_distances(built, surface, grid, offset: float = 0.0, bound: float | None = None):
     from ..check import independent_distances
 
-    return independent_distances(surface, built, grid, offset)
+    return independent_distances(surface, built, grid, offset, bound)
 
 
 def _classify(surface, u, v):
@@ -248,7 +249,13 @@ def _book_stage(work: _Work) -> None:
 
 
 def _build_stage(work: _Work) -> None:
+    from ..kernel import topo
+    from ..kernel import validity as kernel_validity
+
     built = work.built = _build(work.part)
+    # the Boolean self-interference check (seconds on a fitted wall) runs in a forked child while
+    # the measures, check and projection go on; the check collects it (kernel/memo.py)
+    kernel_validity.start_self_intersection(topo.to_topods(built.shape))
     record = work.record
     record.kind, record.exact, record.tolerance = built.kind, built.exact, _float(built.tolerance)
     record.notes = [str(n) for n in (built.notes or ())]
@@ -266,13 +273,19 @@ def _check_stage(work: _Work) -> None:
     record.distance_bound = _float(report.tolerance)
     for key in _CHECK_FIGURES:
         setattr(record, key, _float(getattr(report, key)))
-    record.measures = dict(report.measures or {})
+    # beside the accurate measures of the measures stage, which ran first
+    record.measures = {**dict(report.measures or {}), **record.measures}
     record.valid, record.check_passed = bool(report.valid), bool(report.passed)
     record.check_reasons = [str(r) for r in report.reasons]
     # the check's own stages (projection, validity, measures, ...) beside the pipeline's
     record.timings.update({f"check_{k}": float(v) for k, v in (report.timings or {}).items() if k != "total"})
     if not report.passed:
         record.problems.extend(record.check_reasons or ["the cross-check failed"])
+
+
+#: how the independent projection measures (check.independent_distances with the check's bound)
+_INDEPENDENT_METHOD = ("BRepExtrema_ExtPF per face where within the bound, else BRepExtrema_DistShapeShape "
+                       "to the faces")
 
 
 def _independent_summary(measured) -> IndependentSummary:
@@ -282,7 +295,7 @@ def _independent_summary(measured) -> IndependentSummary:
     if ok.any():
         i, j = np.unravel_index(np.argmax(np.where(ok, d, -np.inf)), d.shape)
         worst, at = float(d[i, j]), [float(us[i]), float(vs[j])]
-    return IndependentSummary([int(us.size), int(vs.size)], "BRepExtrema_DistShapeShape to the faces", worst, at,
+    return IndependentSummary([int(us.size), int(vs.size)], _INDEPENDENT_METHOD, worst, at,
                               int(d.size - ok.sum()))
 
 
@@ -290,7 +303,7 @@ def _independent_stage(work: _Work) -> None:
     # A second opinion on a grid of its own: an approximated B-rep fitted through the
     # check's very sample points would otherwise look exact there (seen on sweeps).
     work.independent = _project_distances(work.built, work.part.surface, _DEVIATION_GRID,
-                                          _made(work.part).sheet())
+                                          _made(work.part).sheet(), work.record.distance_bound)
     record = work.record
     summary = record.independent = _independent_summary(work.independent)
     bound = record.distance_bound
@@ -310,12 +323,13 @@ def _independent_stage(work: _Work) -> None:
 _STAGES: tuple[tuple[str, str, Callable[[_Work], None]], ...] = (
     ("book values", "book", _book_stage),
     ("build", "build", _build_stage),
+    # app/against.py: never fails a part; before the check, while the Boolean check's child works
+    ("measures", "measures", measures_stage),
     ("check", "check", _check_stage),
     ("independent projection", "independent", _independent_stage),
     # app/against.py: the coverage (and a user's B-rep measured again), then what never fails a part
     ("coverage", "coverage", coverage_stage),
     ("operations", "operations", operations_stage),
-    ("measures", "measures", measures_stage),
 )
 
 
@@ -582,13 +596,16 @@ def process_part(part: Part, outdir=None, *, formats=("step", "stl"), unit: str 
     started = time.perf_counter()
     part = attach(part, against)
     work = _Work(part, _start_record(part, script, unit), _grid(part, samples), operations=bool(operations))
-    _run_stages(work)
-    if outdir is not None:
-        _export_stage(work, outdir, formats, unit)
-        _flat_stage(work, outdir)
-        if pictures:
-            _pictures_stage(work, outdir / "pictures")
-            pictures_stage(work, outdir / "pictures")
+    # every stage measures the same B-rep: its face readings and integrals are made once
+    # (kernel/memo.py); a file read back is another shape and is measured on its own
+    with memo.shared():
+        _run_stages(work)
+        if outdir is not None:
+            _export_stage(work, outdir, formats, unit)
+            _flat_stage(work, outdir)
+            if pictures:
+                _pictures_stage(work, outdir / "pictures")
+                pictures_stage(work, outdir / "pictures")
     _surface_types_stage(work)
     work.record.timings["total"] = time.perf_counter() - started
     return work.record

@@ -22,6 +22,8 @@ import numpy as np
 from ..analytic import _validate
 from ..analytic.base import Surface
 from ..kernel import distance as kernel_distance
+from ..kernel import topo
+from ..kernel import validity as kernel_validity
 from ..tolerances import DEFAULT_TOLERANCES, Tolerances
 from . import coverage, measures, project
 from .bounds import Bounds, bounds
@@ -183,6 +185,15 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     grid, tolerance, timeout = _arguments(surface, samples, tolerance, self_intersection_timeout, tolerances)
     made = _made(shape, solid, thickness, side)
     target = subject(surface, shape, made)
+    # the Boolean self-interference check (seconds on a fitted wall) runs in a child from here on
+    with contextlib.closing(kernel_validity.start_self_intersection(target.shape)) as pending:
+        return _checked(surface, target, made, grid, tolerance, timeout, faces, min_coverage, pending, clock,
+                        tolerances)
+
+
+def _checked(surface, target, made, grid, tolerance, timeout, faces, min_coverage, pending, clock,
+             tolerances) -> CheckReport:
+    """:func:`cross_check` once the subject is known and its Boolean check started (``pending``)."""
     min_coverage = coverage.min_coverage_arg(target.min_coverage if min_coverage is None else min_coverage)
     with clock("analytic"):
         analytic = sample(surface, grid, tolerances)
@@ -204,11 +215,12 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
         trimmed = coverage.trim(feet, analytic, checked) if target.foreign or checked.restricted else 0
         cover = coverage.coverage(analytic, feet, limits.distance, min_coverage, checked, trimmed)
         normals = compare(analytic, feet, limits, cover.mask if cover.judged else None)
-    with clock("validity"):
-        valid = validity(target.shape, timeout, target.self_intersecting)
     with clock("measures"):
-        ref = reference(surface, made, bool(valid.solids))
+        ref = reference(surface, made, bool(topo.solids(target.shape)))
         areas = measures.areas(ref, analytic, feet)
+    with clock("validity"):
+        valid = validity(target.shape, timeout, target.self_intersecting, pending)
+    with clock("measures"):
         volumes = measures.volumes(ref, valid, feet)
     outcome = verdict(surface, analytic, feet, limits, normals, areas, volumes, valid, ref, cover)
     report = _report(analytic, limits, feet, normals, ref, areas, volumes, valid, outcome, target.kind,
@@ -222,13 +234,17 @@ def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, 
     return report
 
 
-def independent_distances(surface: Surface, shape, grid=(16, 16), offset: float = 0.0):
+def independent_distances(surface: Surface, shape, grid=(16, 16), offset: float = 0.0,
+                          bound: float | None = None):
     """Distances of the analytic points on a uniform ``grid`` to the shape's faces, by OpenCascade alone.
 
     A second opinion beside :func:`cross_check`: no seeds, no numpy evaluation of the B-rep,
     one ``BRepExtrema_DistShapeShape`` query per point (:func:`parasurf.kernel.distance.face_distances`),
     on a grid of its own. Against a solid a point inside is at distance 0, so the distance is
-    taken to the faces.
+    taken to the faces. With ``bound`` (the check's distance bound) each face's interior extrema
+    (``BRepExtrema_ExtPF``, initialised once per face) are taken first where they are within it:
+    each such figure is a distance to a point of the faces, never below the true one, and every
+    point beyond it is measured by ``BRepExtrema_DistShapeShape``.
 
     Parameters
     ----------
@@ -250,4 +266,4 @@ def independent_distances(surface: Surface, shape, grid=(16, 16), offset: float 
     if offset:
         uu, vv = np.meshgrid(us, vs, indexing="ij")
         points = points + float(offset) * limit_normals(surface, uu.ravel(), vv.ravel())
-    return us, vs, kernel_distance.face_distances(shape, points).reshape(grid)
+    return us, vs, kernel_distance.face_distances(shape, points, bound).reshape(grid)

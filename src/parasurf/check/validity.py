@@ -79,14 +79,18 @@ def _boolean_reason(boolean: kernel_validity.SelfIntersection, timeout: float) -
     return None
 
 
-def validity(shape, timeout: float, known_self_intersecting: bool = False) -> Validity:
+def validity(shape, timeout: float, known_self_intersecting: bool = False,
+             pending: kernel_validity.PendingCheck | None = None) -> Validity:
     """Run every validity check on ``shape``; ``timeout`` limits the self-interference check (s).
 
     ``known_self_intersecting`` (the build's ``self_intersecting``) makes the shape not valid
     even where the Boolean check does not find the interference (or cannot decide in time).
+    ``pending``: the Boolean check already started for ``shape``
+    (:func:`parasurf.kernel.validity.start_self_intersection`), collected here.
     """
     brepcheck = kernel_validity.analyzer_valid(shape)
-    boolean = kernel_validity.self_intersection(shape, timeout)
+    boolean = (kernel_validity.self_intersection(shape, timeout) if pending is None
+               else pending.result(timeout))
     finite = kernel_validity.bbox_finite(shape)
     solids = topo.solids(shape)
     volumes = [props.volume_gk(solid) for solid in solids]

@@ -9,11 +9,13 @@ independent kernel figures the bulk numpy evaluation is checked against.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
-from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+from OCP.BRepExtrema import BRepExtrema_DistShapeShape, BRepExtrema_ExtPF
+from OCP.Extrema import Extrema_ExtAlgo_Grad, Extrema_ExtFlag_MIN
 from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 from OCP.GeomLProp import GeomLProp_SLProps
 from OCP.gp import gp_Pnt
@@ -93,17 +95,63 @@ def shape_distance(shape, point: np.ndarray) -> float:
     return float(extrema.Value())
 
 
-def face_distances(shape, points: np.ndarray) -> np.ndarray:
+def _extremum_distances(faces, points: np.ndarray) -> np.ndarray:
+    """Per point (N,), the least distance to an interior extremum on any of ``faces`` (inf where none).
+
+    One ``BRepExtrema_ExtPF`` per face, initialised once (its search grid) and performed per
+    point; a face whose bounding box is farther than the best distance so far is skipped. An
+    extremum is a point of the face (inside it or on its boundary, by the face classifier), so
+    each figure is at least the true distance; a foot on an edge that no face has as an interior
+    extremum makes it too large, never too small.
+    """
+    best = np.full(len(points), np.inf)
+    vertices = [BRepBuilderAPI_MakeVertex(_point(p)).Vertex() for p in points]
+    for face in faces:
+        box = topo.bbox(face)
+        near = np.arange(len(points)) if box is None else np.nonzero(_box_distance(points, box) < best)[0]
+        if near.size == 0:
+            continue
+        extremum = BRepExtrema_ExtPF()
+        extremum.Initialize(face, Extrema_ExtFlag_MIN, Extrema_ExtAlgo_Grad)
+        for i in near:
+            extremum.Perform(vertices[i], face)
+            if extremum.IsDone() and extremum.NbExt() > 0:
+                d2 = min(extremum.SquareDistance(k) for k in range(1, extremum.NbExt() + 1))
+                best[i] = min(best[i], math.sqrt(max(d2, 0.0)))
+    return best
+
+
+def _box_distance(P: np.ndarray, box: np.ndarray) -> np.ndarray:
+    d = np.maximum(np.maximum(box[0] - P, P - box[1]), 0.0)
+    return np.sqrt(np.einsum("ij,ij->i", d, d))
+
+
+def face_distances(shape, points: np.ndarray, bound: float | None = None) -> np.ndarray:
     """Distances (N,) of ``points`` (N, 3) to the faces of ``shape``; NaN where the query failed.
 
     Against a solid a point inside is at distance 0, so the faces are gathered into a compound
-    and measured instead. One ``BRepExtrema_DistShapeShape`` per point: OCP has no batched query.
+    and measured instead: one ``BRepExtrema_DistShapeShape`` per point (OCP has no batched query).
+
+    With ``bound`` the faces are first searched for interior extrema (``BRepExtrema_ExtPF`` per
+    face, initialised once: :func:`_extremum_distances`); a point with one within ``bound`` keeps
+    it (a distance to a point of the face: never below the true distance), the others are
+    measured by ``BRepExtrema_DistShapeShape``. So every figure over ``bound`` is exact and none
+    under it is understated.
     """
-    compound = topo.compound(topo.faces(shape))
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    faces = topo.faces(shape)
     out = np.full(len(points), np.nan)
-    for i, p in enumerate(points):
-        vertex = BRepBuilderAPI_MakeVertex(_point(p)).Vertex()
-        extrema = BRepExtrema_DistShapeShape(vertex, compound)
-        if extrema.IsDone():
-            out[i] = extrema.Value()
+    rest = np.arange(len(points))
+    if bound is not None and faces:
+        best = _extremum_distances(faces, points)
+        within = best <= float(bound)
+        out[within] = best[within]
+        rest = np.nonzero(~within)[0]
+    if rest.size:
+        compound = topo.compound(faces)
+        for i in rest:
+            vertex = BRepBuilderAPI_MakeVertex(_point(points[i])).Vertex()
+            extrema = BRepExtrema_DistShapeShape(vertex, compound)
+            if extrema.IsDone():
+                out[i] = extrema.Value()
     return out

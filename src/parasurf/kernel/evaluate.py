@@ -31,7 +31,7 @@ from OCP.GeomAdaptor import GeomAdaptor_Curve, GeomAdaptor_Surface
 from OCP.GeomConvert import GeomConvert
 
 from ..analytic import basis, quadrature
-from . import convert, topo
+from . import convert, memo, topo
 from .project import box_distance, project  # noqa: F401  # moved to kernel/project.py
 
 __all__ = ["FaceGeom", "face_geometry", "face_breaks", "face_integrals", "is_untrimmed"]
@@ -146,6 +146,43 @@ class _BSplineSurfaceEval:
         if self.weights is None:
             return [h[o] for o in orders]
         return _rational_surface(h, orders)
+
+
+    def grid(self, V: np.ndarray, nder: int = 2) -> Callable[[np.ndarray], list[np.ndarray]]:
+        """Evaluation on the grid U x V: the V direction contracted now, once; rows of U by the callable.
+
+        ``grid(V, nder)(U)`` gives what ``self(UU.ravel(), VV.ravel(), nder)`` gives for
+        ``UU, VV = meshgrid(U, V, indexing="ij")``, the tensor-product way: the basis is
+        evaluated at the len(U) + len(V) parameters only, and each contraction is a sum of
+        degree + 1 broadcast products (no per-point basis, no BLAS).
+        """
+        sv, bv = _local(self.kv, self.dv, np.asarray(V, float), nder)
+        iv = sv[:, None] - self.dv + np.arange(self.dv + 1)                   # (nv, q+1)
+        orders = _first(_ORDERS, nder)
+        tv = {}
+        for b in sorted({o[1] for o in orders}):
+            acc = np.zeros((self.hom.shape[0], iv.shape[0], self.hom.shape[-1]))
+            for r in range(self.dv + 1):
+                acc += bv[b][None, :, r, None] * self.hom[:, iv[:, r]]         # (n_u poles, nv, c)
+            tv[b] = acc
+
+        def rows(U: np.ndarray) -> list[np.ndarray]:
+            su, bu = _local(self.ku, self.du, np.asarray(U, float), nder)
+            iu = su[:, None] - self.du + np.arange(self.du + 1)               # (nu, p+1)
+            h = {}
+            for a, b in orders:
+                acc = np.zeros((iu.shape[0],) + tv[b].shape[1:])
+                for r in range(self.du + 1):
+                    acc += bu[a][:, r, None, None] * tv[b][iu[:, r]]
+                h[(a, b)] = acc.reshape(-1, acc.shape[-1])
+            if self.weights is None:
+                return [h[o] for o in orders]
+            return _rational_surface(h, orders)
+        return rows
+
+
+#: derivative orders (U, V) in the evaluators' order: S, S_U, S_V, S_UU, S_UV, S_VV
+_ORDERS = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
 
 
 def _rational_surface(h: dict, orders) -> list[np.ndarray]:
@@ -277,6 +314,10 @@ class FaceGeom:
         Closed-form foot-point parameters P (N, 3) -> (U, V) for elementary surfaces.
     breaks : (list of float, list of float)
         The geometry's knots in U and V (all of them, inside the face or not).
+    grid : callable or None
+        (V, nder) -> (U -> the ``evaluate`` arrays on the grid U x V, U major), for geometry
+        whose evaluation separates (B-spline, Bezier, revolution, extrusion); see
+        :func:`grid_blocks`, which falls back to ``evaluate`` on the other faces.
     """
 
     face: object
@@ -289,6 +330,7 @@ class FaceGeom:
     evaluate: Callable | None = None
     foot: Callable | None = None
     breaks: tuple[list, list] = ([], [])
+    grid: Callable | None = None
     _grid: tuple | None = field(default=None, repr=False)
     _integrals: tuple | None = field(default=None, repr=False)
 
@@ -319,6 +361,7 @@ class _Reading:
     evaluate: Callable | None
     foot: Callable | None = None
     breaks: tuple[list, list] = ([], [])
+    grid: Callable | None = None
 
 
 def _frame(pos):
@@ -479,7 +522,36 @@ def _revolution(ad, surf) -> _Reading:
             return [S, _rotated(F, c, cu, su, 1), _rotated(F, C[1], cu, su)]
         return [S, _rotated(F, c, cu, su, 1), _rotated(F, C[1], cu, su),
                 _rotated(F, c, cu, su, 2), _rotated(F, C[1], cu, su, 1), _rotated(F, C[2], cu, su)]
-    return _Reading(ev, breaks=([], list(curve.knots)))
+    def grid(V, nder=2):
+        C = cev(np.asarray(V, float), min(nder, 2))
+        # axial and in-plane components (a, b1, b2) of C - A, C', C'' in the frame F
+        comps = [np.einsum("nj,kj->kn", v, F) for v in (C[0] - A, *C[1:])]
+
+        def rows(U):
+            cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
+            out = [A + _rotated_grid(F, comps[0], cu, su)]
+            if nder >= 1:
+                out += [_rotated_grid(F, comps[0], cu, su, 1), _rotated_grid(F, comps[1], cu, su)]
+            if nder >= 2:
+                out += [_rotated_grid(F, comps[0], cu, su, 2), _rotated_grid(F, comps[1], cu, su, 1),
+                        _rotated_grid(F, comps[2], cu, su)]
+            return [x.reshape(-1, 3) for x in out]
+        return rows
+    return _Reading(ev, breaks=([], list(curve.knots)), grid=grid)
+
+
+def _rotated_grid(F: np.ndarray, comps: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
+    """:func:`_rotated` on the grid: the vectors of components ``comps`` (3, nv) rotated by each
+    U (``cu``, ``su``: (nu, 1)), (nu, nv, 3); the axial part only for k = 0."""
+    a, b1, b2 = comps[0][None, :], comps[1][None, :], comps[2][None, :]
+    if k == 0:
+        x, y, ax = b1 * cu - b2 * su, b1 * su + b2 * cu, np.broadcast_to(a, (cu.shape[0], a.shape[1]))
+    elif k == 1:
+        x, y, ax = -b1 * su - b2 * cu, b1 * cu - b2 * su, None
+    else:
+        x, y, ax = -b1 * cu + b2 * su, -b1 * su - b2 * cu, None
+    out = x[..., None] * F[1] + y[..., None] * F[2]
+    return out if ax is None else out + ax[..., None] * F[0]
 
 
 def _extrusion(ad, surf) -> _Reading:
@@ -496,17 +568,30 @@ def _extrusion(ad, surf) -> _Reading:
         C = C + [np.zeros((U.shape[0], 3))] * (3 - len(C))
         n = U.shape[0]
         return _first([C[0] + V[:, None] * D, C[1], np.broadcast_to(D, (n, 3)), C[2], _zeros(n), _zeros(n)], nder)
-    return _Reading(ev, breaks=(list(curve.knots), []))
+
+    def grid(V, nder=2):
+        V = np.asarray(V, float)
+
+        def rows(U):
+            C = cev(np.asarray(U, float), min(nder, 2))
+            C = C + [np.zeros((U.shape[0], 3))] * (3 - len(C))
+            shape = (U.shape[0], V.shape[0], 3)
+            out = [C[0][:, None, :] + V[None, :, None] * D, np.broadcast_to(C[1][:, None, :], shape),
+                   np.broadcast_to(D, shape), np.broadcast_to(C[2][:, None, :], shape), np.zeros(shape),
+                   np.zeros(shape)]
+            return [x.reshape(-1, 3) for x in _first(out, nder)]
+        return rows
+    return _Reading(ev, breaks=(list(curve.knots), []), grid=grid)
 
 
 def _bspline(ad, surf) -> _Reading:
     ev = _BSplineSurfaceEval(ad.BSpline())
-    return _Reading(ev, breaks=ev.breaks)
+    return _Reading(ev, breaks=ev.breaks, grid=ev.grid)
 
 
 def _bezier(ad, surf) -> _Reading:
     ev = _BSplineSurfaceEval(ad.Bezier(), bezier=True)
-    return _Reading(ev, breaks=ev.breaks)
+    return _Reading(ev, breaks=ev.breaks, grid=ev.grid)
 
 
 #: surface type -> (kind name, reader)
@@ -524,7 +609,15 @@ _SURFACES: dict = {
 
 
 def face_geometry(face) -> FaceGeom:
-    """Read ``face`` once for bulk numpy evaluation (see :class:`FaceGeom`)."""
+    """Read ``face`` once for bulk numpy evaluation (see :class:`FaceGeom`).
+
+    Inside a :func:`parasurf.kernel.memo.shared` block the same face gets the same FaceGeom
+    (with the integrals and search grid it has cached).
+    """
+    return memo.remembered("face_geometry", face, lambda: _read_face(face))
+
+
+def _read_face(face) -> FaceGeom:
     surf = BRep_Tool.Surface_s(face)
     ad = GeomAdaptor_Surface(surf)
     kind, reader = _SURFACES.get(ad.GetType(), (str(ad.GetType()).split(".")[-1], None))
@@ -541,7 +634,7 @@ def face_geometry(face) -> FaceGeom:
         reading = reader(ad, surf)
     except Exception:  # noqa: BLE001 - unsupported geometry falls back to the kernel's projection
         return fg
-    fg.evaluate, fg.foot, fg.breaks = reading.evaluate, reading.foot, reading.breaks
+    fg.evaluate, fg.foot, fg.breaks, fg.grid = reading.evaluate, reading.foot, reading.breaks, reading.grid
     return fg
 
 
@@ -557,6 +650,26 @@ def face_breaks(fg: FaceGeom) -> tuple[list[float], list[float]]:
         eps = 1e-12 * max(1.0, abs(lo), abs(hi))
         return sorted({float(x) for x in b if lo + eps < x < hi - eps})
     return inside(bu, umin, umax), inside(bv, vmin, vmax)
+
+
+def grid_blocks(fg: FaceGeom, U: np.ndarray, V: np.ndarray, nder: int, max_points: int = 1 << 17):
+    """The face's evaluation on the grid U x V in blocks of rows: yields (rows slice, arrays).
+
+    Each block holds at most ``max_points`` points (at least one row of U); its arrays are what
+    ``fg.evaluate`` gives for the block's points, U major. Faces with a separable geometry
+    (``fg.grid``) are evaluated the tensor-product way, the others point by point.
+    """
+    U, V = np.asarray(U, float), np.asarray(V, float)
+    step = max(1, max_points // max(1, V.size))
+    if fg.grid is not None:
+        rows = fg.grid(V, nder)
+    else:
+        def rows(u):
+            uu, vv = np.meshgrid(u, V, indexing="ij")
+            return fg.derivatives(uu.ravel(), vv.ravel(), nder)
+    for i in range(0, U.size, step):
+        block = slice(i, min(i + step, U.size))
+        yield block, rows(U[block])
 
 
 def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192,
@@ -591,16 +704,16 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
         us, wu = quadrature.rule(umin, umax, bu, pu)
         vs, wv = quadrature.rule(vmin, vmax, bv, pv)
         out, vec = np.zeros(3), np.zeros(3)
-        step = max(1, (1 << 17) // vs.size)      # rows per block: memory stays bounded
-        for i in range(0, us.size, step):
-            UU, VV = np.meshgrid(us[i:i + step], vs, indexing="ij")
-            S, Su, Sv = fg.evaluate(UU.ravel(), VV.ravel(), 1)
+        for rows, (S, Su, Sv) in grid_blocks(fg, us, vs, 1):     # memory stays bounded
             n = np.cross(Su, Sv)
-            a = np.linalg.norm(n, axis=-1).reshape(UU.shape)
-            f = np.einsum("ij,ij->i", S - centre, n).reshape(UU.shape)
-            w = wu[i:i + step]
-            out += [w @ a @ wv, w @ f @ wv, w @ np.abs(f) @ wv]
-            vec += np.outer(w, wv).ravel() @ n
+            shape = (-1, vs.size)
+            a = np.sqrt(np.einsum("ij,ij->i", n, n)).reshape(shape)
+            f = np.einsum("ij,ij->i", S - centre, n).reshape(shape)
+            w = wu[rows]
+            # weighted sums without BLAS: the same figures whatever the caller's thread setting
+            out += [np.einsum("i,ij,j->", w, a, wv), np.einsum("i,ij,j->", w, f, wv),
+                    np.einsum("i,ij,j->", w, np.abs(f), wv)]
+            vec += np.einsum("i,ijk,j->k", w, n.reshape(shape + (3,)), wv)
         return out, vec
 
     # The flux's scale is its absolute integral, but never below area x size: on a planar face

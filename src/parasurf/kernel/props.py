@@ -25,7 +25,7 @@ from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopoDS import TopoDS_Shape
 
 from ..errors import KernelError
-from . import evaluate, topo
+from . import evaluate, memo, topo
 
 __all__ = ["Props", "props", "solid_props", "FaceArea", "face_area", "SolidVolume", "solid_volume",
            "volume_gk", "PROPS_EPS", "AREA_PIECES", "PLANE_EPS", "GPROP_EPS", "QUADRATURE_CONVERGED",
@@ -285,6 +285,10 @@ def _spanwise(shape: TopoDS_Shape) -> _Spanwise:
 
 
 def _plain_area(face, eps: float) -> float:
+    return memo.remembered("plain_area", face, lambda: _gprop_area(face, eps), key=eps, oriented=False)
+
+
+def _gprop_area(face, eps: float) -> float:
     g = GProp_GProps()
     BRepGProp.SurfaceProperties_s(face, g, eps)
     return float(g.Mass())
@@ -399,9 +403,14 @@ def props(shape: TopoDS_Shape) -> Props:
     The area is the sum of :func:`face_area` over the faces, the volume the sum of
     :func:`solid_volume` over the solids (checked against the piece-wise GProp volume), the
     centroid the piece-wise GProp one (:func:`_spanwise`; GProp's undivided one, labelled
-    "gprop-whole", when the division fails its check).
+    "gprop-whole", when the division fails its check). Computed once per shape inside a
+    :func:`parasurf.kernel.memo.shared` block.
     """
     shape = topo.to_topods(shape)
+    return memo.remembered("props", shape, lambda: _props(shape))
+
+
+def _props(shape: TopoDS_Shape) -> Props:
     with_pieces = _spanwise(shape)
     geometries = [evaluate.face_geometry(face) for face in topo.faces(shape)]
     areas = [face_area(geometry) for geometry in geometries]

@@ -8,15 +8,17 @@ limit; a timeout is reported as such, never taken as a verdict.
 from __future__ import annotations
 
 import multiprocessing
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Check
 from OCP.BRepCheck import BRepCheck_Analyzer
 
-from . import topo
+from . import memo, topo
 
-__all__ = ["SelfIntersection", "analyzer_valid", "self_intersection", "bbox_finite"]
+__all__ = ["SelfIntersection", "PendingCheck", "analyzer_valid", "start_self_intersection", "self_intersection",
+           "bbox_finite"]
 
 #: seconds the parent waits for a finished child to exit before it moves on
 _JOIN_SECONDS = 5.0
@@ -68,32 +70,88 @@ def _child(shape, connection) -> None:
         connection.close()
 
 
-def self_intersection(shape, timeout: float) -> SelfIntersection:
-    """``BRepAlgoAPI_Check(shape, test_small_edges=True, test_self_interference=True)``, stopped after ``timeout`` s."""
-    shape = topo.to_topods(shape)
-    try:
-        context = multiprocessing.get_context("fork")
-    except ValueError:  # no fork on this platform: run in-process, without a time limit
-        ok, statuses = _boolean_check(shape)
-        return SelfIntersection(ok, statuses, mode="in-process (no fork)")
-    parent, child = context.Pipe(duplex=False)
-    process = context.Process(target=_child, args=(shape, child), daemon=True)
-    process.start()
-    child.close()
-    result = SelfIntersection(None)
-    if parent.poll(timeout):
+class PendingCheck:
+    """A Boolean self-interference check running in a forked child while the caller goes on.
+
+    :func:`start_self_intersection` forks it; :meth:`result` waits for it, at most until
+    ``timeout`` seconds after the start (the child's own running time), then stops the child.
+    """
+
+    def __init__(self, shape) -> None:
+        self.shape = topo.to_topods(shape)
+        self.started = time.monotonic()
+        self._result: SelfIntersection | None = None
+        self._process = self._parent = None
+        self._forked = False
         try:
-            ok, statuses, error = parent.recv()
-            result = SelfIntersection(ok, statuses, error=error)
-        except EOFError:
-            result = SelfIntersection(None, error=f"the check process died (exit code {process.exitcode})")
-    else:
+            context = multiprocessing.get_context("fork")
+        except ValueError:  # no fork on this platform: run in-process when collected
+            return
+        self._parent, child = context.Pipe(duplex=False)
+        self._process = context.Process(target=_child, args=(self.shape, child), daemon=True)
+        self._process.start()
+        self._forked = True
+        child.close()
+
+    def result(self, timeout: float) -> SelfIntersection:
+        """The check's verdict; a child still running ``timeout`` s after the start is stopped (timed out)."""
+        if self._result is not None:
+            return self._result
+        if self._forked and (self._process is None or self._parent is None):
+            return SelfIntersection(None, error="the check was stopped before its result was collected")
+        if self._process is None or self._parent is None:
+            ok, statuses = _boolean_check(self.shape)
+            self._result = SelfIntersection(ok, statuses, mode="in-process (no fork)")
+            return self._result
         result = SelfIntersection(None, timed_out=True)
-    if process.is_alive():
-        process.terminate()
-    process.join(_JOIN_SECONDS)
-    parent.close()
-    return result
+        if self._parent.poll(max(0.0, timeout - (time.monotonic() - self.started))):
+            try:
+                ok, statuses, error = self._parent.recv()
+                result = SelfIntersection(ok, statuses, error=error)
+            except EOFError:
+                result = SelfIntersection(None, error=f"the check process died (exit code {self._process.exitcode})")
+        self.close()
+        self._result = result
+        return result
+
+    def close(self) -> None:
+        """Stop the child if it still runs and release the pipe (a check never collected)."""
+        if self._process is not None:
+            if self._process.is_alive():
+                self._process.terminate()
+            self._process.join(_JOIN_SECONDS)
+            self._process = None
+        if self._parent is not None:
+            self._parent.close()
+            self._parent = None
+
+
+def start_self_intersection(shape) -> PendingCheck:
+    """Fork the check of :func:`self_intersection` now and collect it later (:meth:`PendingCheck.result`).
+
+    Inside a :func:`parasurf.kernel.memo.shared` block the started check is remembered for the
+    shape: a later start or :func:`self_intersection` of it gets this one instead of forking
+    another, and the block's end stops a check that nobody collected.
+    """
+    shape = topo.to_topods(shape)
+    pending = memo.recalled("self_intersection", shape)
+    if pending is None:
+        pending = PendingCheck(shape)
+        memo.remember("self_intersection", shape, pending, closing=pending.close)
+    return pending
+
+
+def self_intersection(shape, timeout: float) -> SelfIntersection:
+    """``BRepAlgoAPI_Check(shape, test_small_edges=True, test_self_interference=True)``, stopped after ``timeout`` s.
+
+    A check started for the same shape in the open :func:`parasurf.kernel.memo.shared` block
+    (:func:`start_self_intersection`) is collected, its time limit counted from its start.
+    """
+    shape = topo.to_topods(shape)
+    pending = memo.recalled("self_intersection", shape)
+    if pending is None:
+        pending = PendingCheck(shape)
+    return pending.result(timeout)
 
 
 def bbox_finite(shape) -> bool:
