@@ -60,28 +60,38 @@ def test_block_ends_even_on_error_and_keeps_nothing(ellipsoid):
     assert memo.recalled("props", ellipsoid) is None
 
 
-def _tight_helix_shape():
+@pytest.fixture(scope="module")
+def helix():
+    """A square swept 1.5 turns along a helix of pitch 0.5: its Boolean check runs for seconds."""
     sq = ps.Polyline([[-0.5, 2.5, 0], [0.5, 2.5, 0], [0.5, 3.5, 0], [-0.5, 3.5, 0]], closed=True)
     return topo.to_topods(build(ps.Sweep.helical(sq, (0, 0, 0), (1, 0, 0), 0.5, 1.5)).shape)
 
 
+def _overlapping_boxes():
+    """Two 2 mm cubes overlapping by a 1 mm cube, in one compound: self-interfering at once."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.gp import gp_Pnt
+
+    return topo.compound([BRepPrimAPI_MakeBox(2.0, 2.0, 2.0).Shape(),
+                          BRepPrimAPI_MakeBox(gp_Pnt(1, 1, 1), 2.0, 2.0, 2.0).Shape()])
+
+
 def test_started_check_gives_the_fresh_verdict_and_is_collected_once(ellipsoid):
-    helix = _tight_helix_shape()
+    boxes = _overlapping_boxes()
     with memo.shared():
-        started = kernel_validity.start_self_intersection(helix)
-        assert kernel_validity.start_self_intersection(helix) is started    # not forked twice
+        started = kernel_validity.start_self_intersection(boxes)
+        assert kernel_validity.start_self_intersection(boxes) is started    # not forked twice
         clean = kernel_validity.start_self_intersection(ellipsoid)
-        got = kernel_validity.self_intersection(helix, 120.0)
+        got = kernel_validity.self_intersection(boxes, 120.0)
         assert got is started.result(120.0)
         ok = kernel_validity.self_intersection(ellipsoid, 120.0)
         assert clean.result(120.0) is ok
-    fresh = kernel_validity.self_intersection(helix, 120.0)             # no block: a check of its own
-    assert got.ok is False and fresh.ok is False and got.statuses == fresh.statuses
+    fresh = kernel_validity.self_intersection(boxes, 120.0)             # no block: a check of its own
+    assert got.ok is False and fresh.ok is False and got.statuses == fresh.statuses == ["BOPAlgo_SelfIntersect"]
     assert ok.ok is True
 
 
-def test_uncollected_check_is_stopped_at_the_block_end():
-    helix = _tight_helix_shape()
+def test_uncollected_check_is_stopped_at_the_block_end(helix):
     before = set(multiprocessing.active_children())
     with memo.shared():
         pending = kernel_validity.start_self_intersection(helix)
@@ -91,8 +101,7 @@ def test_uncollected_check_is_stopped_at_the_block_end():
     assert got.ok is None and "stopped before" in got.error
 
 
-def test_time_limit_counts_from_the_start():
-    helix = _tight_helix_shape()
+def test_time_limit_counts_from_the_start(helix):
     pending = kernel_validity.start_self_intersection(helix)   # no block: the caller collects
     got = pending.result(0.0)
     assert got.timed_out and got.ok is None

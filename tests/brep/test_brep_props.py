@@ -115,7 +115,7 @@ def test_closed_ruled_shell_between_two_circles(ruled_shell):
     assert topo.count(ruled_shell, "face") == 4 and p.volume is None
     assert p.area == pytest.approx(2 * math.pi * R * H, rel=1e-12)
     assert np.allclose(p.centroid, (0, 0, H / 2), rtol=0, atol=1e-9 * H)
-    assert p.centroid_method == "gprop-spans"
+    assert p.centroid_method == "quadrature"
 
 
 def test_the_divided_shell_keeps_every_face(ruled_shell):
@@ -167,7 +167,7 @@ def test_rectangle_to_circle_ruled_shell():
     assert not built.exact and built.tolerance < 1e-3
     assert p.area == pytest.approx(area, rel=2 * built.tolerance / R)
     assert np.allclose(p.centroid, centre, rtol=0, atol=built.tolerance)
-    assert p.centroid_method == "gprop-spans"
+    assert p.centroid_method == "quadrature"
 
 
 def test_torus_by_pappus(torus):
@@ -249,8 +249,14 @@ def _broken_division(monkeypatch):
     monkeypatch.setattr(props, "_unshared", lambda shape: shape)
 
 
+def _no_quadrature_centroid(monkeypatch):
+    # the pieces rule, as for a shape with a trimmed curved face
+    monkeypatch.setattr(props, "_quadrature_props", lambda *args: None)
+
+
 def test_a_broken_division_falls_back_to_the_undivided_figures(monkeypatch, ruled_shell, ruled_solid):
     _broken_division(monkeypatch)
+    _no_quadrature_centroid(monkeypatch)
     spanwise = props._spanwise(topo.to_topods(ruled_shell))
     assert not spanwise.divided and spanwise.method == "gprop-whole"
     assert spanwise.area_change == pytest.approx(props.UNDIVIDED_ERROR * spanwise.area)
@@ -266,6 +272,7 @@ def test_a_lost_face_falls_back_to_the_undivided_figures(monkeypatch, torus):
     # a division that drops a face: the pieces' area no longer matches, the undivided figures are taken
     cut = props._pieces
     monkeypatch.setattr(props, "_pieces", lambda shape, size: topo.compound(topo.faces(cut(shape, size))[1:]))
+    _no_quadrature_centroid(monkeypatch)
     spanwise = props._spanwise(topo.to_topods(torus))
     assert spanwise.method == "gprop-whole"
     assert spanwise.area == pytest.approx(4 * math.pi ** 2 * 10, rel=1e-6)
@@ -276,3 +283,40 @@ def test_a_lost_face_falls_back_to_the_undivided_figures(monkeypatch, torus):
     # a face measured over its pieces says it too
     for face in topo.faces(torus):
         assert props._spanwise(face).method == "gprop-whole"
+
+
+def test_quadrature_centroid_of_an_open_cup_shell():
+    """A cylinder shell r, h with its bottom disc and no lid (a cup): area 2 pi r h + pi r^2, centroid
+    z = (2 pi r h . h/2) / area on the axis (the disc at z = 0). Curved and planar faces together."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
+
+    r, h = 3.0, 7.0
+    solid = BRepPrimAPI_MakeCylinder(r, h).Shape()
+    lid = max(topo.faces(solid), key=lambda f: evaluate.face_geometry(f).box[1][2]
+              if evaluate.face_geometry(f).kind == "plane" else -1)
+    cup = topo.compound([f for f in topo.faces(solid) if not f.IsSame(lid)])
+    p = props.props(cup)
+    area = 2 * math.pi * r * h + math.pi * r * r
+    assert p.volume is None and p.centroid_method == "quadrature"
+    assert p.area == pytest.approx(area, rel=1e-12)
+    assert np.allclose(p.centroid, (0, 0, 2 * math.pi * r * h * h / 2 / area), rtol=0, atol=1e-12 * h)
+
+
+def test_quadrature_centroid_of_a_moved_solid_matches_the_pieces_rule(monkeypatch, torus):
+    """The torus moved to (40, -25, 13): centroid (43, -25, 13) by Pappus and symmetry; the pieces
+    rule (GProp over 64 pieces, the previous method) agrees to its own accuracy."""
+    moved = topo.to_topods(torus).Moved(TopLoc_Location(_translation(40.0, -25.0, 13.0)))
+    p = props.props(moved)
+    assert p.centroid_method == "quadrature"
+    assert p.volume == pytest.approx(2 * math.pi ** 2 * 5.0 * 4.0, rel=1e-12)
+    assert np.allclose(p.centroid, (43.0, -25.0, 13.0), rtol=0, atol=1e-11 * 50)
+    _no_quadrature_centroid(monkeypatch)
+    pieces = props.props(moved)
+    assert pieces.centroid_method == "gprop-spans"
+    assert np.allclose(pieces.centroid, p.centroid, rtol=0, atol=1e-8 * 50)
+
+
+def _translation(x, y, z):
+    t = gp_Trsf()
+    t.SetTranslation(gp_Vec(x, y, z))
+    return t

@@ -281,7 +281,7 @@ def _independent_coverage(surface, built, report) -> IndependentCoverage:
     disagree = int(np.count_nonzero((mask[chosen] & outside) | (~mask[chosen] & inside)))
     covered = theirs[mask[chosen]]
     return IndependentCoverage(
-        "BRepExtrema_DistShapeShape to the faces, at the check's samples", int(chosen.size),
+        "BRepExtrema to the faces (DistShapeShape's searches, set up once), at the check's samples", int(chosen.size),
         float(np.nanmax(np.abs(theirs - ours))) if chosen.size else None,
         float(np.nanmax(covered)) if covered.size else None, disagree)
 

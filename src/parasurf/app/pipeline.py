@@ -149,10 +149,10 @@ def _export(fmt: str, part: Part, checked: _Checked, path: Path, unit: str):
     return export.export_gltf(items, path)
 
 
-def _project_distances(built, surface, grid, offset: float = 0.0, bound: float | None = None):
+def _project_distances(built, surface, grid, offset: float = 0.0):
     from ..check import independent_distances
 
-    return independent_distances(surface, built, grid, offset, bound)
+    return independent_distances(surface, built, grid, offset)
 
 
 def _classify(surface, u, v):
@@ -283,9 +283,9 @@ def _check_stage(work: _Work) -> None:
         record.problems.extend(record.check_reasons or ["the cross-check failed"])
 
 
-#: how the independent projection measures (check.independent_distances with the check's bound)
-_INDEPENDENT_METHOD = ("BRepExtrema_ExtPF per face where within the bound, else BRepExtrema_DistShapeShape "
-                       "to the faces")
+#: how the independent projection measures (check.independent_distances)
+_INDEPENDENT_METHOD = ("BRepExtrema to the faces (DistShapeShape's face, edge and vertex searches, each set "
+                       "up once)")
 
 
 def _independent_summary(measured) -> IndependentSummary:
@@ -303,7 +303,7 @@ def _independent_stage(work: _Work) -> None:
     # A second opinion on a grid of its own: an approximated B-rep fitted through the
     # check's very sample points would otherwise look exact there (seen on sweeps).
     work.independent = _project_distances(work.built, work.part.surface, _DEVIATION_GRID,
-                                          _made(work.part).sheet(), work.record.distance_bound)
+                                          _made(work.part).sheet())
     record = work.record
     summary = record.independent = _independent_summary(work.independent)
     bound = record.distance_bound

@@ -234,17 +234,14 @@ def _checked(surface, target, made, grid, tolerance, timeout, faces, min_coverag
     return report
 
 
-def independent_distances(surface: Surface, shape, grid=(16, 16), offset: float = 0.0,
-                          bound: float | None = None):
+def independent_distances(surface: Surface, shape, grid=(16, 16), offset: float = 0.0):
     """Distances of the analytic points on a uniform ``grid`` to the shape's faces, by OpenCascade alone.
 
     A second opinion beside :func:`cross_check`: no seeds, no numpy evaluation of the B-rep,
-    one ``BRepExtrema_DistShapeShape`` query per point (:func:`parasurf.kernel.distance.face_distances`),
-    on a grid of its own. Against a solid a point inside is at distance 0, so the distance is
-    taken to the faces. With ``bound`` (the check's distance bound) each face's interior extrema
-    (``BRepExtrema_ExtPF``, initialised once per face) are taken first where they are within it:
-    each such figure is a distance to a point of the faces, never below the true one, and every
-    point beyond it is measured by ``BRepExtrema_DistShapeShape``.
+    the kernel's distance to the faces as ``BRepExtrema_DistShapeShape`` measures it, with each
+    face's and edge's search set up once (:func:`parasurf.kernel.distance.face_distances`), on a
+    grid of its own. Against a solid a point inside is at distance 0, so the distance is taken
+    to the faces.
 
     Parameters
     ----------
@@ -266,4 +263,4 @@ def independent_distances(surface: Surface, shape, grid=(16, 16), offset: float 
     if offset:
         uu, vv = np.meshgrid(us, vs, indexing="ij")
         points = points + float(offset) * limit_normals(surface, uu.ravel(), vv.ravel())
-    return us, vs, kernel_distance.face_distances(shape, points, bound).reshape(grid)
+    return us, vs, kernel_distance.face_distances(shape, points).reshape(grid)

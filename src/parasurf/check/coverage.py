@@ -186,9 +186,7 @@ def trim(feet: Feet, samples: Samples, selection: FaceSelection) -> int:
     redo = np.nonzero(outside)[0]
     if redo.size == 0:
         return 0
-    whole = selection.compound()
-    for i in redo:
-        feet.distance[i] = kernel_distance.shape_distance(whole, samples.points[i])
+    feet.distance[redo] = kernel_distance.face_distances(selection.compound(), samples.points[redo])
     measured[redo] = True
     feet.shape_measured = measured
     return int(redo.size)

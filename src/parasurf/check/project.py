@@ -184,18 +184,20 @@ def reproject(feet: Feet, samples: Samples, tolerances: Tolerances) -> Feet:
 
 
 def measure_failing(feet: Feet, samples: Samples, shape, bound: float, tolerances: Tolerances) -> Feet:
-    """Measure every point over ``bound`` against the whole shape, worst first (a boundary foot or a
-    local minimum may be too far); beyond ``MAX_FALLBACK`` fallbacks a point keeps its upper bound."""
+    """Measure every point over ``bound`` against the shape's faces, worst first (a boundary foot or
+    a local minimum may be too far); beyond ``MAX_FALLBACK`` fallbacks a point keeps its upper bound."""
     failing = np.nonzero(feet.distance > bound)[0]
-    for i in failing[np.argsort(-feet.distance[failing])]:
-        if feet.fallback >= MAX_FALLBACK:
-            feet.upper_bound += 1
-            continue
-        feet.fallback += 1
-        d = kernel_distance.shape_distance(shape, samples.points[i])
-        if d < feet.distance[i] - tolerances.rounding * samples.size:
-            feet.distance[i] = d
-            feet.shape_measured[i] = True
+    failing = failing[np.argsort(-feet.distance[failing], kind="stable")]
+    room = max(0, MAX_FALLBACK - feet.fallback)
+    chosen, feet.upper_bound = failing[:room], feet.upper_bound + max(0, failing.size - room)
+    if chosen.size == 0:
+        return feet
+    feet.fallback += int(chosen.size)
+    # to the faces, never into a solid (a point inside one is at distance 0 from the solid)
+    d = kernel_distance.face_distances(shape, samples.points[chosen])
+    nearer = d < feet.distance[chosen] - tolerances.rounding * samples.size
+    feet.distance[chosen[nearer]] = d[nearer]
+    feet.shape_measured[chosen[nearer]] = True
     return feet
 
 

@@ -4,8 +4,9 @@ The cross-check chooses foot parameters in bulk (:mod:`parasurf.kernel.evaluate`
 the kernel here: ``local_props`` re-evaluates point, normal and curvature at those parameters
 (``GeomLProp_SLProps``), ``project_on_face`` is OCP's unseeded projection onto one face's surface
 (``GeomAPI_ProjectPointOnSurf``), ``shape_distance`` and ``face_distances`` measure against a whole
-shape (``BRepExtrema_DistShapeShape``). These are per-point loops on purpose: they are the
-independent kernel figures the bulk numpy evaluation is checked against.
+shape's faces (``BRepExtrema_DistShapeShape``'s own face, edge and vertex searches, each set up
+once: :class:`FaceSetDistance`). These are per-point loops on purpose: they are the independent
+kernel figures the bulk numpy evaluation is checked against.
 """
 from __future__ import annotations
 
@@ -13,17 +14,17 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from OCP.BRep import BRep_Tool
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
-from OCP.BRepExtrema import BRepExtrema_DistShapeShape, BRepExtrema_ExtPF
+from OCP.BRepExtrema import BRepExtrema_ExtPC, BRepExtrema_ExtPF
 from OCP.Extrema import Extrema_ExtAlgo_Grad, Extrema_ExtFlag_MIN
 from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 from OCP.GeomLProp import GeomLProp_SLProps
 from OCP.gp import gp_Pnt
 
-from ..errors import KernelError
-from . import topo
+from . import convert, topo
 
-__all__ = ["LocalProps", "local_props", "project_on_face", "shape_distance", "face_distances"]
+__all__ = ["LocalProps", "local_props", "project_on_face", "shape_distance", "FaceSetDistance", "face_distances"]
 
 #: resolution of ``GeomLProp_SLProps`` (its linear tolerance for "normal defined")
 _SLPROPS_RESOLUTION = 1e-12
@@ -87,38 +88,60 @@ def project_on_face(surface, bounds, point: np.ndarray) -> tuple[float, float, f
 
 
 def shape_distance(shape, point: np.ndarray) -> float:
-    """Distance from one point (3,) to ``shape`` (zero inside a solid), by ``BRepExtrema_DistShapeShape``."""
-    vertex = BRepBuilderAPI_MakeVertex(_point(point)).Vertex()
-    extrema = BRepExtrema_DistShapeShape(vertex, topo.to_topods(shape))
-    if not extrema.IsDone() or extrema.NbSolution() == 0:
-        raise KernelError("BRepExtrema_DistShapeShape", "no distance solution")
-    return float(extrema.Value())
+    """Distance from one point (3,) to the faces of ``shape``, as ``BRepExtrema_DistShapeShape`` measures it.
 
-
-def _extremum_distances(faces, points: np.ndarray) -> np.ndarray:
-    """Per point (N,), the least distance to an interior extremum on any of ``faces`` (inf where none).
-
-    One ``BRepExtrema_ExtPF`` per face, initialised once (its search grid) and performed per
-    point; a face whose bounding box is farther than the best distance so far is skipped. An
-    extremum is a point of the face (inside it or on its boundary, by the face classifier), so
-    each figure is at least the true distance; a foot on an edge that no face has as an interior
-    extremum makes it too large, never too small.
+    Always to the faces, never to a solid's inside: against a solid ``DistShapeShape`` gives 0
+    for a point inside it, which would hide a B-rep that bulges out over the analytic surface.
     """
-    best = np.full(len(points), np.inf)
-    vertices = [BRepBuilderAPI_MakeVertex(_point(p)).Vertex() for p in points]
-    for face in faces:
-        box = topo.bbox(face)
+    return float(face_distances(shape, np.asarray(point, dtype=float).reshape(1, 3))[0])
+
+
+class FaceSetDistance:
+    """Exact distances from points to a set of faces: their interiors, edges and vertices.
+
+    What ``BRepExtrema_DistShapeShape`` does for a vertex against the compound of the faces (the
+    least of the vertex-face, vertex-edge and vertex-vertex distances, each by the same
+    ``BRepExtrema_ExtPF`` / ``BRepExtrema_ExtPC`` searches it uses), with each face's and edge's
+    search initialised once for all points instead of once per point, and a face or edge skipped
+    for a point already nearer than its bounding box. A face's extremum counts only inside the
+    face (its classifier), an edge's only inside the edge's range; a foot on the boundary is
+    found on the edge or at the vertex.
+    """
+
+    def __init__(self, shape) -> None:
+        self.faces = topo.faces(shape)
+        self.edges = [e for e in topo.edges(shape, unique=True) if not BRep_Tool.Degenerated_s(e)]
+        vertices = topo.entities(shape, "vertex", unique=True)
+        self.vertices = np.array([convert.xyz(BRep_Tool.Pnt_s(v)) for v in vertices]).reshape(-1, 3)
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """Distances (N,) of ``points`` (N, 3); NaN only for a set without faces, edges or vertices."""
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        best = np.full(len(points), np.inf)
+        if self.vertices.size:
+            d = points[:, None, :] - self.vertices[None, :, :]
+            best = np.sqrt(np.min(np.einsum("ijk,ijk->ij", d, d), axis=1))
+        made = [BRepBuilderAPI_MakeVertex(_point(p)).Vertex() for p in points]
+        for edge in self.edges:
+            search = BRepExtrema_ExtPC()
+            search.Initialize(edge)
+            best = self._least(edge, search, lambda i, s=search: s.Perform(made[i]), points, best)
+        for face in self.faces:
+            search = BRepExtrema_ExtPF()
+            search.Initialize(face, Extrema_ExtFlag_MIN, Extrema_ExtAlgo_Grad)
+            best = self._least(face, search, lambda i, s=search, f=face: s.Perform(made[i], f), points, best)
+        return np.where(np.isfinite(best), best, np.nan)
+
+    @staticmethod
+    def _least(item, search, perform, points: np.ndarray, best: np.ndarray) -> np.ndarray:
+        box = topo.bbox(item)
         near = np.arange(len(points)) if box is None else np.nonzero(_box_distance(points, box) < best)[0]
-        if near.size == 0:
-            continue
-        extremum = BRepExtrema_ExtPF()
-        extremum.Initialize(face, Extrema_ExtFlag_MIN, Extrema_ExtAlgo_Grad)
         for i in near:
-            extremum.Perform(vertices[i], face)
-            if extremum.IsDone() and extremum.NbExt() > 0:
-                d2 = min(extremum.SquareDistance(k) for k in range(1, extremum.NbExt() + 1))
+            perform(i)
+            if search.IsDone() and search.NbExt() > 0:
+                d2 = min(search.SquareDistance(k) for k in range(1, search.NbExt() + 1))
                 best[i] = min(best[i], math.sqrt(max(d2, 0.0)))
-    return best
+        return best
 
 
 def _box_distance(P: np.ndarray, box: np.ndarray) -> np.ndarray:
@@ -126,32 +149,9 @@ def _box_distance(P: np.ndarray, box: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("ij,ij->i", d, d))
 
 
-def face_distances(shape, points: np.ndarray, bound: float | None = None) -> np.ndarray:
-    """Distances (N,) of ``points`` (N, 3) to the faces of ``shape``; NaN where the query failed.
+def face_distances(shape, points: np.ndarray) -> np.ndarray:
+    """Distances (N,) of ``points`` (N, 3) to the faces of ``shape`` (:class:`FaceSetDistance`); NaN where none.
 
-    Against a solid a point inside is at distance 0, so the faces are gathered into a compound
-    and measured instead: one ``BRepExtrema_DistShapeShape`` per point (OCP has no batched query).
-
-    With ``bound`` the faces are first searched for interior extrema (``BRepExtrema_ExtPF`` per
-    face, initialised once: :func:`_extremum_distances`); a point with one within ``bound`` keeps
-    it (a distance to a point of the face: never below the true distance), the others are
-    measured by ``BRepExtrema_DistShapeShape``. So every figure over ``bound`` is exact and none
-    under it is understated.
+    Against a solid a point inside is at distance 0, so the distance is always to the faces.
     """
-    points = np.asarray(points, dtype=float).reshape(-1, 3)
-    faces = topo.faces(shape)
-    out = np.full(len(points), np.nan)
-    rest = np.arange(len(points))
-    if bound is not None and faces:
-        best = _extremum_distances(faces, points)
-        within = best <= float(bound)
-        out[within] = best[within]
-        rest = np.nonzero(~within)[0]
-    if rest.size:
-        compound = topo.compound(faces)
-        for i in rest:
-            vertex = BRepBuilderAPI_MakeVertex(_point(points[i])).Vertex()
-            extrema = BRepExtrema_DistShapeShape(vertex, compound)
-            if extrema.IsDone():
-                out[i] = extrema.Value()
-    return out
+    return FaceSetDistance(shape)(points)

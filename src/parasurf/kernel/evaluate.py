@@ -34,7 +34,8 @@ from ..analytic import basis, quadrature
 from . import convert, memo, topo
 from .project import box_distance, project  # noqa: F401  # moved to kernel/project.py
 
-__all__ = ["FaceGeom", "face_geometry", "face_breaks", "face_integrals", "is_untrimmed"]
+__all__ = ["FaceGeom", "FaceMoments", "face_geometry", "face_breaks", "face_integrals", "face_moments",
+           "grid_blocks", "is_untrimmed"]
 
 faces_of = topo.faces  # moved to kernel/topo.py (faces)
 _xyz = convert.xyz     # moved to kernel/convert.py (xyz)
@@ -333,6 +334,7 @@ class FaceGeom:
     grid: Callable | None = None
     _grid: tuple | None = field(default=None, repr=False)
     _integrals: tuple | None = field(default=None, repr=False)
+    _moments: FaceMoments | None = field(default=None, repr=False)
 
     def derivatives(self, u: np.ndarray, v: np.ndarray, nder: int) -> list[np.ndarray]:
         """``evaluate(u, v, nder)``: S and its derivatives at (N,) parameters, each (N, 3).
@@ -672,6 +674,50 @@ def grid_blocks(fg: FaceGeom, U: np.ndarray, V: np.ndarray, nder: int, max_point
         yield block, rows(U[block])
 
 
+@dataclass(frozen=True)
+class FaceMoments:
+    """Moments of one face over its UV rectangle about ``centre`` (parametric normal N = S_U x S_V).
+
+    ``first`` = ∬ (S - c) |N|, ``linear`` = ∬ (S - c) ⊙ N and ``square`` = ∬ (S - c)² ⊙ N (each
+    (3,), component by component), ``vector`` = ∬ N and ``area`` = ∬ |N|, all dU dV. With them
+    the centroid of the face's area, and (by the divergence theorem, ∫ x_i dV = ½ ∮ x_i² n_i dA)
+    its share of a solid's first moment, come about any point (:meth:`about`).
+    """
+
+    centre: np.ndarray
+    area: float
+    vector: np.ndarray
+    first: np.ndarray
+    linear: np.ndarray
+    square: np.ndarray
+
+    def about(self, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(∬ (S - o) |N|, ∬ (S - o)² ⊙ N) about the point ``o`` (3,)."""
+        shift = self.centre - np.asarray(o, dtype=float)
+        return (self.first + shift * self.area,
+                self.square + 2.0 * shift * self.linear + shift ** 2 * self.vector)
+
+
+def _face_sums(fg: FaceGeom, rule_u, rule_v, centre: np.ndarray) -> np.ndarray:
+    """One Gauss-Legendre estimate on the grid of the rules ``(nodes, weights)`` in U and V:
+    [area, flux, |flux|, vector (3), first (3), linear (3), square (3)] about ``centre``."""
+    (us, wu), (vs, wv) = rule_u, rule_v
+    out = np.zeros(15)
+    for rows, (S, Su, Sv) in grid_blocks(fg, us, vs, 1):     # memory stays bounded
+        n = np.cross(Su, Sv)
+        d = S - centre
+        a = np.sqrt(np.einsum("ij,ij->i", n, n))
+        f = np.einsum("ij,ij->i", d, n)
+        w = np.einsum("i,j->ij", wu[rows], wv).ravel()
+        # weighted sums without BLAS: the same figures whatever the caller's thread setting
+        out[0:3] += [np.einsum("i,i->", w, a), np.einsum("i,i->", w, f), np.einsum("i,i->", w, np.abs(f))]
+        out[3:6] += np.einsum("i,ik->k", w, n)
+        out[6:9] += np.einsum("i,i,ik->k", w, a, d)
+        out[9:12] += np.einsum("i,ik,ik->k", w, d, n)
+        out[12:15] += np.einsum("i,ik,ik,ik->k", w, d, d, n)
+    return out
+
+
 def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192,
                    max_points: int = 1 << 22) -> tuple[float, float, np.ndarray]:
     """Area, flux ∬ S . (S_U x S_V) dU dV and vector ∬ S_U x S_V dU dV over the UV rectangle.
@@ -680,9 +726,10 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     on panels aligned with the geometry's knots (one panel per span to start where there are
     many spans, else two), each direction doubled in turn until the change is at most
     ``converged`` times the integral of the absolute integrand (as
-    :func:`parasurf.analytic.measure.area`). Valid as the face's integrals only when the face is
-    not trimmed inside its UV rectangle (see :func:`is_untrimmed`). The flux is for the
-    parametric normal S_U x S_V; the face orientation is the caller's. Cached on ``fg``.
+    :func:`parasurf.analytic.measure.area`), and the moments of :func:`face_moments` have
+    settled to ``converged`` of area x size (x size). Valid as the face's integrals only when
+    the face is not trimmed inside its UV rectangle (see :func:`is_untrimmed`). The flux is for
+    the parametric normal S_U x S_V; the face orientation is the caller's. Cached on ``fg``.
     Raises RuntimeError when the node caps are reached.
     """
     if fg._integrals is not None:
@@ -701,20 +748,7 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     centre = 0.5 * (fg.box[0] + fg.box[1])     # for conditioning; shifted back below
 
     def est(pu, pv):
-        us, wu = quadrature.rule(umin, umax, bu, pu)
-        vs, wv = quadrature.rule(vmin, vmax, bv, pv)
-        out, vec = np.zeros(3), np.zeros(3)
-        for rows, (S, Su, Sv) in grid_blocks(fg, us, vs, 1):     # memory stays bounded
-            n = np.cross(Su, Sv)
-            shape = (-1, vs.size)
-            a = np.sqrt(np.einsum("ij,ij->i", n, n)).reshape(shape)
-            f = np.einsum("ij,ij->i", S - centre, n).reshape(shape)
-            w = wu[rows]
-            # weighted sums without BLAS: the same figures whatever the caller's thread setting
-            out += [np.einsum("i,ij,j->", w, a, wv), np.einsum("i,ij,j->", w, f, wv),
-                    np.einsum("i,ij,j->", w, np.abs(f), wv)]
-            vec += np.einsum("i,ijk,j->k", w, n.reshape(shape + (3,)), wv)
-        return out, vec
+        return _face_sums(fg, quadrature.rule(umin, umax, bu, pu), quadrature.rule(vmin, vmax, bv, pv), centre)
 
     # The flux's scale is its absolute integral, but never below area x size: on a planar face
     # through the centre the flux is 0 and its absolute integral is rounding noise (1e-10 of a
@@ -722,18 +756,28 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     diagonal = float(np.linalg.norm(fg.box[1] - fg.box[0]))
 
     def settled(old, new) -> bool:
-        (area, flux, flux_abs), (old_area, old_flux, _) = new[0], old[0]
-        return bool(abs(area - old_area) <= converged * abs(area)
-                    and abs(flux - old_flux) <= converged * max(flux_abs, abs(area) * diagonal, 1e-300))
+        area, scale = abs(new[0]), converged * max(new[2], abs(new[0]) * diagonal, 1e-300)
+        return bool(abs(new[0] - old[0]) <= converged * area and abs(new[1] - old[1]) <= scale
+                    and np.max(np.abs(new[6:12] - old[6:12])) <= scale
+                    and np.max(np.abs(new[12:] - old[12:])) <= scale * diagonal)
 
     start = (1 if len(bu) >= 3 else 2, 1 if len(bv) >= 3 else 2)
-    (cur, vec), ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1), settled,
-                                       max_nodes=max_nodes, max_points=max_points)
+    cur, ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1), settled,
+                                max_nodes=max_nodes, max_points=max_points)
     if not ok:
         raise RuntimeError("face quadrature did not converge")
+    vec = cur[3:6].copy()
     out = (float(cur[0]), float(cur[1] + centre @ vec), vec)
+    fg._moments = FaceMoments(centre.copy(), float(cur[0]), vec, cur[6:9].copy(), cur[9:12].copy(), cur[12:].copy())
     fg._integrals = out
     return out
+
+
+def face_moments(fg: FaceGeom, converged: float = 1e-14) -> FaceMoments:
+    """The face's :class:`FaceMoments` (computed with :func:`face_integrals`, cached on ``fg``)."""
+    face_integrals(fg, converged)
+    assert fg._moments is not None
+    return fg._moments
 
 
 def _on_sides(edge, face, bounds) -> bool:

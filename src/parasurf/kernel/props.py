@@ -410,13 +410,90 @@ def props(shape: TopoDS_Shape) -> Props:
     return memo.remembered("props", shape, lambda: _props(shape))
 
 
-def _props(shape: TopoDS_Shape) -> Props:
-    with_pieces = _spanwise(shape)
-    geometries = [evaluate.face_geometry(face) for face in topo.faces(shape)]
-    areas = [face_area(geometry) for geometry in geometries]
+def _plane_moments(face, geometry: evaluate.FaceGeom, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(∬ (S - o) dA, ∬ (S - o)² ⊙ n dA) of a planar face, n its parametric unit normal.
+
+    GProp's centroid g and inertia matrix (about g: I_xx = ∬ (y² + z²) dA, ...) of a plane are
+    exact to ``PLANE_EPS`` (boundary integrals of its edges), and ∬ (x - g_x)² dA =
+    (I_yy + I_zz - I_xx) / 2.
+    """
+    g = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(face, g, PLANE_EPS)
+    area, c = float(g.Mass()), g.CentreOfMass()
+    centre = np.array([c.X(), c.Y(), c.Z()])
+    m = g.MatrixOfInertia()
+    inertia = np.array([[m.Value(i, j) for j in (1, 2, 3)] for i in (1, 2, 3)])
+    square = 0.5 * (np.trace(inertia) - 2.0 * np.diag(inertia))          # ∬ (x_i - g_i)² dA
+    u, v = np.array([geometry.bounds[0]]), np.array([geometry.bounds[2]])
+    _, d_u, d_v = geometry.derivatives(u, v, 1)
+    n = np.cross(d_u[0], d_v[0])
+    n = n / np.linalg.norm(n)
+    shift = centre - o
+    return area * shift, (square + area * shift ** 2) * n
+
+
+def _quadrature_props(shape, faces, geometries, areas, solids) -> Props | None:
+    """Area, volume and centroid all by quadrature (curved faces) and exact plane integrals, or None.
+
+    Taken when every face has one of those rules and the shape is its solids' faces (or has
+    none): the centroid is o + ½ Σ ∬ (S - o)² ⊙ n dA / V for solids (divergence theorem), o +
+    Σ ∬ (S - o) dA / A for shells. GProp's undivided figures (good to 4e-5) must agree to
+    ``VOLUME_SANITY`` (volume) and ``DIVISION_AGREEMENT`` (centroid, of the diagonal), else
+    None and the pieces rule is taken.
+    """
+    if any(a.method not in ("quadrature", "gprop") for a in areas):
+        return None
+    if solids and sum(topo.count(solid, "face") for solid in solids) != len(faces):
+        return None
+    whole = _figures(shape, bool(solids))
+    boxes = np.array([geometry.box for geometry in geometries])
+    o = 0.5 * (boxes[:, 0].min(axis=0) + boxes[:, 1].max(axis=0))
+    first, square = np.zeros(3), np.zeros(3)
+    for face, geometry in zip(faces, geometries):
+        if geometry.kind == "plane":
+            f, q = _plane_moments(face, geometry, o)
+        else:
+            f, q = evaluate.face_moments(geometry, QUADRATURE_CONVERGED).about(o)
+        sign = -1.0 if face.Orientation() == TopAbs_REVERSED else 1.0
+        first, square = first + f, square + sign * q
     area = float(sum(a.area for a in areas))
     area_error = float(sum(a.error for a in areas))
+    size = float(np.linalg.norm(boxes[:, 1].max(axis=0) - boxes[:, 0].min(axis=0)))
+    if not solids:
+        centroid = o + first / area
+        if not np.linalg.norm(centroid - whole.centroid) <= DIVISION_AGREEMENT * size:
+            return None
+        return Props(None, area, _point(centroid), area_error, centroid_method="quadrature")
+    volumes = [solid_volume(solid, geometries, _solid_reference(solid, whole, len(solids))) for solid in solids]
+    if any(v.method != "quadrature" for v in volumes):
+        return None
+    volume = float(sum(v.volume for v in volumes))
+    if volume == 0.0:    # no centroid (an empty or inside-out solid is refused by the callers)
+        return None
+    centroid = o + 0.5 * square / volume
+    if not np.linalg.norm(centroid - whole.centroid) <= DIVISION_AGREEMENT * size:
+        return None
+    return Props(volume, area, _point(centroid), area_error, float(sum(v.error for v in volumes)), "quadrature")
+
+
+def _solid_reference(solid, whole: _Figures, n_solids: int) -> float:
+    """GProp's undivided volume of ``solid`` (the shape's own when it is the only solid)."""
+    if n_solids == 1 and whole.volume is not None:
+        return whole.volume
+    return float(_gprop(solid, volume=True).Mass())
+
+
+def _props(shape: TopoDS_Shape) -> Props:
+    faces = topo.faces(shape)
+    geometries = [evaluate.face_geometry(face) for face in faces]
+    areas = [face_area(geometry) for geometry in geometries]
     solids = topo.solids(shape)
+    quick = _quadrature_props(shape, faces, geometries, areas, solids)
+    if quick is not None:
+        return quick
+    with_pieces = _spanwise(shape)
+    area = float(sum(a.area for a in areas))
+    area_error = float(sum(a.error for a in areas))
     if not solids:
         return Props(None, area, with_pieces.centroid, area_error, centroid_method=with_pieces.method)
     reference = with_pieces.volume if len(solids) == 1 else None
