@@ -255,7 +255,7 @@ def _build_stage(work: _Work) -> None:
     built = work.built = _build(work.part)
     # the Boolean self-interference check (seconds on a fitted wall) runs in a forked child while
     # the measures, check and projection go on; the check collects it (kernel/memo.py)
-    kernel_validity.start_self_intersection(topo.to_topods(built.shape))
+    kernel_validity.start_self_intersection(topo.to_topods(built))
     record = work.record
     record.kind, record.exact, record.tolerance = built.kind, built.exact, _float(built.tolerance)
     record.notes = [str(n) for n in (built.notes or ())]
@@ -323,13 +323,13 @@ def _independent_stage(work: _Work) -> None:
 _STAGES: tuple[tuple[str, str, Callable[[_Work], None]], ...] = (
     ("book values", "book", _book_stage),
     ("build", "build", _build_stage),
-    # app/against.py: never fails a part; before the check, while the Boolean check's child works
+    # app/against.py: what never fails a part, before the check, while the Boolean check's child works
     ("measures", "measures", measures_stage),
+    ("operations", "operations", operations_stage),
     ("check", "check", _check_stage),
     ("independent projection", "independent", _independent_stage),
-    # app/against.py: the coverage (and a user's B-rep measured again), then what never fails a part
+    # app/against.py: the coverage (and a user's B-rep measured again)
     ("coverage", "coverage", coverage_stage),
-    ("operations", "operations", operations_stage),
 )
 
 

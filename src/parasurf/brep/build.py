@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from OCP.TopoDS import TopoDS_Shape
 
 from ..analytic import _validate as validate
 from ..analytic.base import Surface, TransformedSurface
@@ -66,8 +67,12 @@ class BrepBuild:
 
     Attributes
     ----------
+    topods : TopoDS_Shape
+        The B-rep itself; what parasurf's own stages use.
     shape : build123d Shape
-        ``Solid`` where the geometry closes, else ``Face`` or ``Shell`` (or ``Solid`` when thickened).
+        ``Solid`` where the geometry closes, else ``Face`` or ``Shell`` (or ``Solid`` when
+        thickened): ``topods`` wrapped by build123d, made on first use (a run that never asks
+        for it never imports build123d).
     exact : bool
         True when the B-rep geometry is the analytic surface itself (no fitting anywhere). A
         thickened spline surface is not: its offset side is a fitted B-spline (the face carrying
@@ -89,7 +94,7 @@ class BrepBuild:
         Time spent fitting (0 for exact constructions).
     """
 
-    shape: Any
+    topods: Any
     exact: bool
     tolerance: float
     kind: str
@@ -97,6 +102,19 @@ class BrepBuild:
     face_param: Callable | None = None
     self_intersecting: bool = False
     fit_seconds: float = 0.0
+    _wrapper: Any = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.topods, TopoDS_Shape):      # a build123d or CadQuery shape given
+            self._wrapper = self.topods if hasattr(self.topods, "wrapped") else None
+            self.topods = topo.to_topods(self.topods)
+
+    @property
+    def shape(self):
+        """The build123d Shape of ``topods`` (made once, on first use)."""
+        if self._wrapper is None:
+            self._wrapper = topo.to_build123d(self.topods)
+        return self._wrapper
 
 
 def _arguments(surface, solid, thickness, side, tolerance):
@@ -196,7 +214,7 @@ def build(surface, *, solid="auto", thickness=None, side="outside", tolerance=No
     shape = guard.checked(shape, f"build {b.kind}", notes=notes, allow_invalid=b.self_intersecting)
     if topo.count(shape, "face") != 1:
         fp = None
-    return BrepBuild(topo.to_build123d(shape), bool(b.exact), float(b.tolerance), b.kind, notes, fp,
+    return BrepBuild(shape, bool(b.exact), float(b.tolerance), b.kind, notes, fp,
                      b.self_intersecting, b.fit_seconds)
 
 
@@ -230,7 +248,7 @@ def _thickened(surface, base, matrix, b, taus, tolerance, notes) -> BrepBuild:
     notes.append(f"thickness {taus[1] - taus[0]:g} over the offsets tau in [{taus[0]:g}, {taus[1]:g}] along the "
                  "analytic normal Q_u x Q_v")
     shape = guard.checked(shape, "thicken", notes=notes)
-    return BrepBuild(topo.to_build123d(shape), bool(w.exact and b.exact), float(tol), b.kind, notes, None,
+    return BrepBuild(shape, bool(w.exact and b.exact), float(tol), b.kind, notes, None,
                      False, b.fit_seconds + w.seconds)
 
 

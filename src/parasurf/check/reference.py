@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 from ..analytic import measure, solids
 from ..analytic.base import Surface
+from ..kernel import memo
 
 __all__ = ["Made", "Scope", "Reference", "reference"]
 
@@ -81,16 +82,20 @@ class Reference:
 
 
 def _surface(surface: Surface, scope: Scope, notes: list) -> Reference:
-    return Reference(measure.area(surface), measure.volume(surface), scope, "surface", notes=notes)
+    # once per surface in a part's run (the part and each library operation checked against it)
+    area = memo.of_object("analytic_area", surface, lambda: measure.area(surface))
+    volume = memo.of_object("analytic_volume", surface, lambda: measure.volume(surface))
+    return Reference(area, volume, scope, "surface", notes=notes)
 
 
 def _solid(surface: Surface, made: Made) -> solids.SolidMeasures:
     """The formulas of the solid ``made`` (ValueError saying why there are none)."""
     if made.thickness is not None:
-        found = solids.solid_measures(surface, thickness=made.thickness, side=made.side)
+        found = memo.of_object("solid_measures", surface, lambda: solids.solid_measures(
+            surface, thickness=made.thickness, side=made.side), key=(made.thickness, made.side))
     else:
         # the B-rep is a solid: ask for the solid's figures, with the reason when there are none
-        found = solids.solid_measures(surface, solid=True)
+        found = memo.of_object("solid_measures", surface, lambda: solids.solid_measures(surface, solid=True))
     if found is None:   # solid_measures returns None only for solid="auto" or False, neither asked here
         raise ValueError("solid_measures: no figures for a solid")
     return found

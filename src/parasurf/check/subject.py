@@ -6,7 +6,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..brep.build import BrepBuild, build
-from ..kernel import topo
 
 __all__ = ["Subject", "subject", "build_options"]
 
@@ -85,7 +84,7 @@ def subject(surface, shape, made=None) -> Subject:
     if shape is None:
         shape = build(surface) if made is None else build(surface, **build_options(made))
     if isinstance(shape, BrepBuild):
-        return Subject(topo.to_topods(shape.shape), bool(shape.exact),
+        return Subject(shape.topods, bool(shape.exact),
                        float(shape.tolerance) if shape.tolerance else None,
                        shape.face_param, str(shape.kind), list(shape.notes or []), bool(shape.self_intersecting))
     return _foreign(shape)

@@ -48,7 +48,7 @@ def to_cadquery(surface, **build_options):
     >>> type(to_cadquery(ps.Sphere(1.0))).__name__
     'Solid'
     """
-    shape = topo.to_topods(build(surface, **build_options).shape)
+    shape = build(surface, **build_options).topods
     solids = topo.solids(shape)
     if len(solids) == 1:
         return cadquery.Shape.cast(solids[0])

@@ -20,7 +20,7 @@ from collections.abc import Callable, Hashable, Iterator
 from contextlib import contextmanager
 from typing import Any, TypeVar
 
-__all__ = ["shared", "remembered", "remember", "recalled", "active"]
+__all__ = ["shared", "remembered", "remember", "recalled", "of_object", "active"]
 
 T = TypeVar("T")
 
@@ -113,4 +113,21 @@ def remembered(kind: str, shape: Any, compute: Callable[[], T], *, key: Hashable
         return value
     value = compute()
     bucket.append((shape, value))
+    return value
+
+
+def of_object(kind: str, obj: Any, compute: Callable[[], T], *, key: Hashable = ()) -> T:
+    """``compute()``, or the value it gave for the very object ``obj`` (and ``key``) earlier in the block.
+
+    For values of objects that are not shapes (an analytic surface's area): identity is the
+    object's own (``is``); the table holds the object, so its ``id`` is not reused meanwhile.
+    """
+    if not _TABLES:
+        return compute()
+    bucket = _TABLES[-1].setdefault((kind, key, id(obj)), [])
+    for seen, value in bucket:
+        if seen is obj:
+            return value
+    value = compute()
+    bucket.append((obj, value))
     return value

@@ -62,6 +62,9 @@ def to_topods(obj: Any, *, strict: bool = True) -> TopoDS_Shape | None:
     """
     if isinstance(obj, TopoDS_Shape):
         return obj
+    built = getattr(obj, "topods", None)
+    if isinstance(built, TopoDS_Shape) and hasattr(obj, "exact"):   # a BrepBuild: no build123d wrapper made
+        return built
     inner = getattr(obj, "shape", None)
     if inner is not None and hasattr(obj, "exact"):          # a BrepBuild
         return to_topods(inner, strict=strict)
