@@ -59,12 +59,22 @@ def _between(x: np.ndarray, fractions) -> np.ndarray:
     return x[:-1, None] + np.diff(x)[:, None] * np.asarray(fractions)[None, :]
 
 
+#: only intervals whose error is within this factor of the worst are cut in one pass: an
+#: interpolant's error rings away from where it is large, and that ringing goes once the worst
+#: intervals are resolved, so cutting it at once would refine where the curve is plain
+WORST_SHARE = 1e-2
+#: at most this many sub-intervals per interval and pass (refinement stays local)
+MAX_CUT = 4
+
+
 def _pieces(ratio: np.ndarray, order: int) -> np.ndarray:
     """Sub-intervals per interval for errors ``ratio`` times their bound, converging as h^order:
-    (ratio)^(1/order) of them (at least 2 where the bound is exceeded, at most 16; 1 elsewhere)."""
+    (ratio)^(1/order) of them (at least 2, at most ``MAX_CUT``) where the bound is exceeded and the
+    error is within ``WORST_SHARE`` of the worst; 1 elsewhere."""
     with np.errstate(divide="ignore", invalid="ignore"):
         k = np.ceil(np.maximum(ratio, 1.0) ** (1.0 / order) * 1.05)
-    return np.where(ratio > 1.0, np.clip(k, 2, 16), 1).astype(int)
+    worst = float(np.max(ratio, initial=0.0))
+    return np.where((ratio > 1.0) & (ratio >= WORST_SHARE * worst), np.clip(k, 2, MAX_CUT), 1).astype(int)
 
 
 def _subdivide(x: np.ndarray, k: np.ndarray) -> np.ndarray:

@@ -13,6 +13,7 @@ error estimate.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,7 +30,7 @@ from . import evaluate, memo, topo
 
 __all__ = ["Props", "props", "solid_props", "FaceArea", "face_area", "SolidVolume", "solid_volume",
            "volume_gk", "PROPS_EPS", "AREA_PIECES", "PLANE_EPS", "GPROP_EPS", "QUADRATURE_CONVERGED",
-           "VOLUME_SANITY", "DIVISION_AGREEMENT", "UNDIVIDED_ERROR"]
+           "VOLUME_SANITY", "DIVISION_AGREEMENT", "UNDIVIDED_ERROR", "SANITY_EPS"]
 
 #: relative accuracy asked of OCCT's integration of volume and area, per face; the
 #: fixed-order default is off by 4e-4 on a rational B-spline sphere.
@@ -59,6 +60,12 @@ DIVISION_AGREEMENT = 1e-3
 #: relative error estimate of GProp's undivided figures where they replace a division that failed
 #: the agreement check (the worst undivided miss measured at ``PROPS_EPS`` is 4e-5)
 UNDIVIDED_ERROR = 1e-4
+
+#: GProp accuracy of the undivided figures the quadrature's volume and centroid are checked
+#: against (to ``VOLUME_SANITY`` / ``DIVISION_AGREEMENT``): 12 times faster than ``PROPS_EPS`` on a
+#: degree-9 B-spline hull, and its miss there (2e-11 in volume, 1e-8 of the size in centroid) far
+#: inside the check's 1e-3
+SANITY_EPS = 1e-6
 
 #: accuracy asked of ``VolumePropertiesGK``, the quick whole-solid volume of validity checks
 GK_EPS = 1e-10
@@ -206,18 +213,18 @@ class _Figures:
     centroid: np.ndarray
 
 
-def _gprop(shape, volume: bool) -> GProp_GProps:
+def _gprop(shape, volume: bool, eps: float = PROPS_EPS) -> GProp_GProps:
     g = GProp_GProps()
     if volume:
-        BRepGProp.VolumeProperties_s(shape, g, PROPS_EPS)
+        BRepGProp.VolumeProperties_s(shape, g, eps)
     else:
-        BRepGProp.SurfaceProperties_s(shape, g, PROPS_EPS)
+        BRepGProp.SurfaceProperties_s(shape, g, eps)
     return g
 
 
-def _figures(shape, with_volume: bool) -> _Figures:
-    surface = _gprop(shape, volume=False)
-    measure = _gprop(shape, volume=True) if with_volume else surface
+def _figures(shape, with_volume: bool, eps: float = PROPS_EPS) -> _Figures:
+    surface = _gprop(shape, volume=False, eps=eps)
+    measure = _gprop(shape, volume=True, eps=eps) if with_volume else surface
     centre = measure.CentreOfMass()
     return _Figures(float(surface.Mass()), float(measure.Mass()) if with_volume else None,
                     np.array([centre.X(), centre.Y(), centre.Z()]))
@@ -304,12 +311,16 @@ def _quadrature(face: evaluate.FaceGeom):
         return None
 
 
-def face_area(face: evaluate.FaceGeom) -> FaceArea:
-    """The area of one face (``evaluate.face_geometry``), by the best rule it admits (see the module)."""
+def face_area(face: evaluate.FaceGeom, with_gprop: bool = True) -> FaceArea:
+    """The area of one face (``evaluate.face_geometry``), by the best rule it admits (see the module).
+
+    ``with_gprop`` False leaves GProp's plain figure of a curved face out (NaN): it is only
+    reported beside the accurate one, and costs a second integration (1 s on a large B-spline).
+    """
     if face.kind == "plane":
         plain = _plain_area(face.face, PLANE_EPS)
         return FaceArea(plain, "gprop", plain, PLANE_EPS * plain)
-    plain = _plain_area(face.face, GPROP_EPS)
+    plain = _plain_area(face.face, GPROP_EPS) if with_gprop else math.nan
     integrals = _quadrature(face)
     if integrals is not None:
         return FaceArea(integrals[0], "quadrature", plain, QUADRATURE_CONVERGED * integrals[0])
@@ -445,7 +456,7 @@ def _quadrature_props(shape, faces, geometries, areas, solids) -> Props | None:
         return None
     if solids and sum(topo.count(solid, "face") for solid in solids) != len(faces):
         return None
-    whole = _figures(shape, bool(solids))
+    whole = _figures(shape, bool(solids), SANITY_EPS)
     boxes = np.array([geometry.box for geometry in geometries])
     o = 0.5 * (boxes[:, 0].min(axis=0) + boxes[:, 1].max(axis=0))
     first, square = np.zeros(3), np.zeros(3)
@@ -480,13 +491,13 @@ def _solid_reference(solid, whole: _Figures, n_solids: int) -> float:
     """GProp's undivided volume of ``solid`` (the shape's own when it is the only solid)."""
     if n_solids == 1 and whole.volume is not None:
         return whole.volume
-    return float(_gprop(solid, volume=True).Mass())
+    return float(_gprop(solid, volume=True, eps=SANITY_EPS).Mass())
 
 
 def _props(shape: TopoDS_Shape) -> Props:
     faces = topo.faces(shape)
     geometries = [evaluate.face_geometry(face) for face in faces]
-    areas = [face_area(geometry) for geometry in geometries]
+    areas = [face_area(geometry, with_gprop=False) for geometry in geometries]
     solids = topo.solids(shape)
     quick = _quadrature_props(shape, faces, geometries, areas, solids)
     if quick is not None:
