@@ -305,7 +305,7 @@ def test_rulings_along_w_are_swapped_back():
 def transition():
     import runpy
 
-    return runpy.run_path(str(EXAMPLES / "flat" / "flat_transition.py"))["TRANSITION"]
+    return runpy.run_path(str(EXAMPLES / "flat_transition.py"))["TRANSITION"]
 
 
 A, B, R, H = 200.0, 150.0, 100.0, 250.0

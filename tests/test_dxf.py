@@ -121,7 +121,7 @@ def test_inch_units_and_the_file_alone(tmp_path):
 
 @pytest.fixture(scope="module")
 def transition():
-    return develop(runpy.run_path(str(EXAMPLES / "flat" / "flat_transition.py"))["TRANSITION"])
+    return develop(runpy.run_path(str(EXAMPLES / "flat_transition.py"))["TRANSITION"])
 
 
 def _transition_figures():

@@ -76,7 +76,7 @@ def test_thickness_and_kfactor_options(tmp_path, capsys):
 
 def test_transition_with_the_seam_where_the_user_says(tmp_path):
     A, B, R, H = 200.0, 150.0, 100.0, 250.0
-    code = main(["flat", str(EXAMPLES / "flat" / "flat_transition.py"), "-o", str(tmp_path), "--seam", str(2.5 / 9)])
+    code = main(["flat", str(EXAMPLES / "flat_transition.py"), "-o", str(tmp_path), "--seam", str(2.5 / 9)])
     assert code == 0
     pat = json.loads((tmp_path / "flat.json").read_text())["parts"][0]["patterns"][0]
     assert pat["seam"] == pytest.approx(2.5 / 9)

@@ -121,3 +121,30 @@ def test_a_part_without_pattern_leaves_no_earlier_pattern(tmp_path):
     record = pipeline.process_part(sphere, tmp_path, formats=("step",), pictures=False, samples=(8, 8))
     assert record.flat is None
     assert not list(tmp_path.glob("eq6_02_sphere.flat.*"))
+
+
+def test_transition_is_in_the_gallery_with_its_pattern_and_step(tmp_path):
+    """examples/flat_transition.py (A 200, B 150, r 100, h 250) in a gallery run: it passes, its STEP
+    reads back, and its one connected pattern has the area and perimeter of the closed forms --
+    two triangles of base 2A and height sqrt((B - r)^2 + h^2), two of base 2B and height
+    sqrt((A - r)^2 + h^2), four cone pieces (r / 2) int_0^(pi/2) sqrt(h^2 + (r - A cos p - B sin p)^2) dp
+    (by scipy here), and the perimeter 2 (2A + 2B) + 2 pi r + 2 sqrt((B - r)^2 + h^2)."""
+    from scipy.integrate import quad
+
+    a, b, r, h = 200.0, 150.0, 100.0, 250.0
+    cone = 0.5 * r * quad(lambda p: math.sqrt(h * h + (r - a * math.cos(p) - b * math.sin(p)) ** 2), 0.0,
+                          math.pi / 2, epsabs=0.0, epsrel=1e-13)[0]
+    area = 2 * a * math.hypot(b - r, h) + 2 * b * math.hypot(a - r, h) + 4 * cone
+    perimeter = 2 * (2 * a + 2 * b) + 2 * math.pi * r + 2 * math.hypot(b - r, h)
+    pipeline.run([EXAMPLES / "flat_transition.py"], tmp_path, formats=("step",), progress=False, samples=(12, 12),
+                 command="gallery")
+    (p,) = json.loads((tmp_path / "report.json").read_text())["parts"]
+    assert p["status"] == "passed", p["problems"]
+    assert p["area_brep"] == pytest.approx(area, rel=1e-9)
+    step = p["exports"]["step"]["items"][0]
+    assert step["reimport"]["area"] <= 1e-9 and step["formula"]["file_area"] <= 1e-9
+    (pattern,) = p["flat"]["patterns"]
+    assert pattern["area"] == pytest.approx(area, rel=1e-9)
+    assert pattern["perimeter"] == pytest.approx(perimeter, rel=1e-9)
+    assert pattern["proof_passed"] and pattern["dxf_passed"]
+    assert (tmp_path / "flat_transition.flat.dxf").exists() and (tmp_path / "flat_transition.step").exists()

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from OCP.BRepGProp import BRepGProp
+from OCP.BRepTools import BRepTools
 from OCP.gp import gp_Trsf, gp_Vec
 from OCP.GProp import GProp_GProps
 from OCP.TopLoc import TopLoc_Location
@@ -254,18 +255,47 @@ def _no_quadrature_centroid(monkeypatch):
     monkeypatch.setattr(props, "_quadrature_props", lambda *args: None)
 
 
-def test_a_broken_division_falls_back_to_the_undivided_figures(monkeypatch, ruled_shell, ruled_solid):
+def _quarters_on_one_surface():
+    """The lateral face of a cylinder r = R, h = H as four quarter faces trimmed on ONE non-periodic
+    B-spline surface (how the builders made the closed ruled shell before each face got its own
+    segment, brep/sheet.py Patch.face), sewn into a shell."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.Geom import Geom_CylindricalSurface, Geom_RectangularTrimmedSurface
+    from OCP.GeomConvert import GeomConvert
+    from OCP.gp import gp_Ax3
+
+    from parasurf.brep import make
+
+    ring = GeomConvert.SurfaceToBSplineSurface_s(
+        Geom_RectangularTrimmedSurface(Geom_CylindricalSurface(gp_Ax3(), R), 0.0, 2 * math.pi, 0.0, H))
+    quarters = [BRepBuilderAPI_MakeFace(ring, k * math.pi / 2, (k + 1) * math.pi / 2, 0.0, H, 1e-7).Face()
+                for k in range(4)]
+    return make.sew(quarters, 1e-7)
+
+
+def test_a_broken_division_falls_back_to_the_undivided_figures(monkeypatch):
+    shell = _quarters_on_one_surface()
+    assert props.props(shell).area == pytest.approx(2 * math.pi * R * H, rel=1e-12)
     _broken_division(monkeypatch)
     _no_quadrature_centroid(monkeypatch)
-    spanwise = props._spanwise(topo.to_topods(ruled_shell))
+    spanwise = props._spanwise(shell)
     assert not spanwise.divided and spanwise.method == "gprop-whole"
     assert spanwise.area_change == pytest.approx(props.UNDIVIDED_ERROR * spanwise.area)
-    for shape in (ruled_shell, ruled_solid):
-        p = props.props(shape)
-        assert p.centroid_method == "gprop-whole"
-        # GProp's undivided centroid, right to its accuracy: not one quarter's (63.66, 63.66, 150)
-        assert np.allclose(p.centroid, (0, 0, H / 2), rtol=0, atol=1e-6 * H)
-    assert props.props(ruled_solid).volume == pytest.approx(math.pi * R * R * H, rel=1e-10)
+    p = props.props(shell)
+    assert p.centroid_method == "gprop-whole"
+    # GProp's undivided centroid, right to its accuracy: not one quarter's (63.66, 63.66, 150)
+    assert np.allclose(p.centroid, (0, 0, H / 2), rtol=0, atol=1e-6 * H)
+
+
+def test_builders_give_each_face_its_own_surface(ruled_shell):
+    """Faces of one sheet no longer share a surface (brep/sheet.py Patch.face): the division keeps
+    every face, and each face is its whole surface (what a STEP reader rebuilds exactly)."""
+    faces = topo.faces(ruled_shell)
+    assert len(faces) == 4
+    for face in faces:      # its UV rectangle is its surface's whole domain: no surface is shared by two
+        geometry = evaluate.face_geometry(face)
+        assert np.allclose(np.array(BRepTools.UVBounds_s(face)), np.array(geometry.surface.Bounds()), atol=1e-12)
+    assert props._spanwise(topo.to_topods(ruled_shell)).divided
 
 
 def test_a_lost_face_falls_back_to_the_undivided_figures(monkeypatch, torus):

@@ -60,9 +60,22 @@ class Patch:
         return (float(self.u[0]), float(self.u[1]), float(self.v[0]), float(self.v[1]))
 
     def face(self):
-        """The face of the patch (its kernel rectangle)."""
+        """The face of the patch (its kernel rectangle).
+
+        On part of a (non-periodic) B-spline surface the face gets the segment of the surface over
+        its rectangle, with its natural bounds: ``Segment`` keeps the parametrisation, so the face
+        is the same geometry, but it no longer shares one surface with its neighbours. A STEP
+        reader rebuilds the pcurves of a shared surface by projection, and on the spans that
+        collapse to a point (a rectangle-to-round transition's triangles and cones) it trimmed
+        the faces wrongly (7.9e-6 of the area lost, edges merged); on its own segment the face is
+        the whole surface and reads back exactly.
+        """
+        u0, u1, v0, v1 = self.kernel_bounds
         with guard.kernel("BRepBuilderAPI_MakeFace (patch)"):
-            return guard.done(BRepBuilderAPI_MakeFace(self.geom, *self.kernel_bounds, 1e-7),
+            geom = _segment(self.geom, u0, u1, v0, v1)
+            if geom is not None:
+                return guard.done(BRepBuilderAPI_MakeFace(geom, 1e-7), "BRepBuilderAPI_MakeFace (patch)")
+            return guard.done(BRepBuilderAPI_MakeFace(self.geom, u0, u1, v0, v1, 1e-7),
                               "BRepBuilderAPI_MakeFace (patch)")
 
     def iso(self, fixed: int, at_end: int) -> Geom_BSplineCurve:
@@ -77,6 +90,20 @@ class Patch:
 
     def edge(self, fixed: int, at_end: int):
         return make.edge(self.iso(fixed, at_end))
+
+
+def _segment(geom, u0: float, u1: float, v0: float, v1: float):
+    """A copy of the B-spline surface ``geom`` cut to [u0, u1] x [v0, v1], or None where there is
+    nothing to cut (the whole surface), the surface is periodic or not a B-spline."""
+    if not isinstance(geom, Geom_BSplineSurface) or geom.IsUPeriodic() or geom.IsVPeriodic():
+        return None
+    a0, a1, b0, b1 = geom.Bounds()
+    eps_u, eps_v = 1e-12 * max(1.0, abs(a1 - a0)), 1e-12 * max(1.0, abs(b1 - b0))
+    if u0 <= a0 + eps_u and u1 >= a1 - eps_u and v0 <= b0 + eps_v and v1 >= b1 - eps_v:
+        return None
+    seg = geom.Copy()
+    seg.Segment(u0, u1, v0, v1)
+    return seg
 
 
 def _bspline(curve) -> Geom_BSplineCurve:

@@ -186,9 +186,7 @@ def _segmented_closed_curves(shape: TopoDS_Shape) -> TopoDS_Shape:
     edge's range stay valid and the geometry is unchanged.
 
     Only the edges with a vertex at the curve's closing point are segmented, since only there is
-    the vertex ambiguous. An interior piece is left on the whole curve: OCCT's STEP round trip of a
-    one-span rational segment starting inside the curve lost up to 12 mm^2 of 270595 mm^2 on the
-    rectangle-to-round transition (examples/flat/flat_transition.py), the ends' segments nothing.
+    the vertex ambiguous; an interior piece is left on the whole curve.
     """
     try:
         copy = BRepBuilderAPI_Copy(shape, True, False).Shape()
