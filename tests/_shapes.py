@@ -1,14 +1,21 @@
-"""Shared test shape: a small B-spline face built directly with OCP (no parasurf code involved)."""
+"""Shared test helpers built directly on OCP (no parasurf code involved): a small B-spline face, and
+OpenCascade's own point-to-faces distance as the independent reference of the distance tests."""
 from __future__ import annotations
 
 import math
 
 import build123d as bd
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+import numpy as np
+from OCP.BRep import BRep_Builder
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeVertex
+from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.Geom import Geom_BSplineSurface
 from OCP.gp import gp_Pnt
 from OCP.TColgp import TColgp_Array2OfPnt
 from OCP.TColStd import TColStd_Array1OfInteger, TColStd_Array1OfReal
+from OCP.TopAbs import TopAbs_FACE
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopoDS import TopoDS_Compound
 
 
 def bspline_face(nan_at=None) -> bd.Face:
@@ -26,3 +33,19 @@ def bspline_face(nan_at=None) -> bd.Face:
     mults.SetValue(2, 3)
     surf = Geom_BSplineSurface(poles, knots, knots, mults, mults, 2, 2)
     return bd.Face(BRepBuilderAPI_MakeFace(surf, 1e-7).Face())
+
+
+def brepextrema(shape, points: np.ndarray) -> np.ndarray:
+    """Distances (N,) of ``points`` to the faces of ``shape``: one BRepExtrema query per point."""
+    compound, builder = TopoDS_Compound(), BRep_Builder()
+    builder.MakeCompound(compound)
+    explorer = TopExp_Explorer(shape.wrapped if hasattr(shape, "wrapped") else shape, TopAbs_FACE)
+    while explorer.More():
+        builder.Add(compound, explorer.Current())
+        explorer.Next()
+    out = []
+    for p in points:
+        extrema = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, p))).Vertex(), compound)
+        assert extrema.IsDone()
+        out.append(extrema.Value())
+    return np.array(out)

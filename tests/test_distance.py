@@ -11,25 +11,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
-from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
 import parasurf as ps
+from _shapes import brepextrema  # OpenCascade's own distance (one DistShapeShape per point)
 from parasurf.brep import build
 from parasurf.check import cross_check
 from parasurf.kernel import distance, topo
-
-
-def _reference(shape, points):
-    compound = topo.compound(topo.faces(shape))
-    out = []
-    for p in points:
-        extrema = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, p))).Vertex(), compound)
-        assert extrema.IsDone()
-        out.append(extrema.Value())
-    return np.array(out)
 
 
 def _box_with_hole():
@@ -58,7 +47,7 @@ def test_matches_distshapeshape_to_the_faces(name):
     points = rng.uniform(box[0] - 2.0, box[1] + 2.0, size=(60, 3))
     points = np.vstack([points, box[0], box[1], 0.5 * (box[0] + box[1])])
     got = distance.face_distances(shape, points)
-    want = _reference(shape, points)
+    want = brepextrema(shape, points)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * float(np.linalg.norm(box[1] - box[0])))
 
 

@@ -17,15 +17,9 @@ import cadquery as cq
 import cadquery.func
 import numpy as np
 import pytest
-from OCP.BRep import BRep_Builder
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
-from OCP.BRepExtrema import BRepExtrema_DistShapeShape
-from OCP.gp import gp_Pnt
-from OCP.TopAbs import TopAbs_FACE
-from OCP.TopExp import TopExp_Explorer
-from OCP.TopoDS import TopoDS_Compound
 
 import parasurf as ps
+from _shapes import brepextrema  # OpenCascade's own distance, shared with tests/test_distance.py
 from parasurf.app import cli, parallel
 from parasurf.check import cross_check
 from parasurf.interop.foreign import ForeignShape, foreign_shape, step_products
@@ -40,22 +34,6 @@ BOX_CENTRE, BOX_SIZE = (3.5, 0.0, 2.0), (1.0, 6.0, 2.0)
 C0, C1 = ([0, 0, 0], [4, 0, 0]), ([0, 3, 2], [4, 3, -1])
 RULED = ps.Ruled(ps.Line(*C0), ps.Line(*C1))
 GRID = (24, 24)
-
-
-def brepextrema(shape, points: np.ndarray) -> np.ndarray:
-    """Distances (N,) of ``points`` to the faces of ``shape``: one BRepExtrema query per point."""
-    compound, builder = TopoDS_Compound(), BRep_Builder()
-    builder.MakeCompound(compound)
-    explorer = TopExp_Explorer(shape.wrapped if hasattr(shape, "wrapped") else shape, TopAbs_FACE)
-    while explorer.More():
-        builder.Add(compound, explorer.Current())
-        explorer.Next()
-    out = []
-    for p in points:
-        extrema = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, p))).Vertex(), compound)
-        assert extrema.IsDone()
-        out.append(extrema.Value())
-    return np.array(out)
 
 
 def sample_points(surface, us, vs) -> np.ndarray:
