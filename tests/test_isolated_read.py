@@ -12,6 +12,7 @@ import dataclasses
 import os
 import re
 import signal
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -179,3 +180,20 @@ def test_memory_cap_is_reported_with_its_limit(good, private_tmp, monkeypatch):
 def test_limits_must_be_positive(good):
     with pytest.raises(ValueError, match="must be positive"):
         exchange.read_step_isolated(str(good), timeout=0)
+
+
+def test_a_killed_readers_folder_is_swept_by_the_next_read(good, private_tmp):
+    """A reader killed by SIGKILL leaves its temporary folder; the next read removes it (its pid is
+    gone) and keeps the folder of a process that still runs (this one's)."""
+    import subprocess
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = private_tmp / f"{isolated_read.TEMP_PREFIX}{dead.pid}-abc"
+    stale.mkdir()
+    (stale / "shapes.brep").write_bytes(b"left by a killed read")
+    alive = private_tmp / f"{isolated_read.TEMP_PREFIX}{os.getpid()}-xyz"
+    alive.mkdir()
+    exchange.read_step_isolated(str(good))
+    assert not stale.exists()
+    assert alive.exists()

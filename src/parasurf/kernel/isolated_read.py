@@ -305,6 +305,30 @@ def _run_child(context, path: str, folder: Path, timeout: float, memory_mb: int)
     return exitcode
 
 
+def _sweep_stale() -> None:
+    """Remove the temporary folders of reads whose process is gone (killed by SIGKILL mid-read).
+
+    A folder is named ``TEMP_PREFIX`` + the reading process's pid: one whose pid no longer runs
+    cannot be in use. A pid that runs (the owner, or a process that reused the number) keeps its
+    folder; a folder without a pid in its name (an older version's) is left alone.
+    """
+    root = Path(tempfile.gettempdir())
+    try:
+        names = [p for p in root.iterdir() if p.name.startswith(TEMP_PREFIX) and p.is_dir()]
+    except OSError:
+        return
+    for folder in names:
+        pid = folder.name[len(TEMP_PREFIX):].split("-", 1)[0]
+        if not pid.isdigit():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            shutil.rmtree(folder, ignore_errors=True)
+        except OSError:   # another user's live process: not ours to touch
+            continue
+
+
 def read_step_isolated(path: str, *, timeout: float = READ_TIMEOUT, memory_mb: int = READ_MEMORY_MB) -> list[ReadEntry]:
     """:func:`parasurf.kernel.exchange.read_step`, made safe for untrusted files.
 
@@ -343,7 +367,8 @@ def read_step_isolated(path: str, *, timeout: float = READ_TIMEOUT, memory_mb: i
     except ValueError:  # no fork on this platform: read in-process, after the text check
         from . import exchange
         return exchange.read_step(path)
-    folder = Path(tempfile.mkdtemp(prefix=TEMP_PREFIX))
+    _sweep_stale()
+    folder = Path(tempfile.mkdtemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-"))
     try:
         exitcode = _run_child(context, path, folder, timeout, memory_mb)
         return _rebuilt(path, folder, exitcode, timeout, memory_mb)
