@@ -139,7 +139,7 @@ class _BSplineSurfaceEval:
         iu = su[:, None] - self.du + np.arange(self.du + 1)
         iv = sv[:, None] - self.dv + np.arange(self.dv + 1)
         net = self.hom[iu[:, :, None], iv[:, None, :]]            # (N, p+1, q+1, c)
-        orders = _first([(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)], nder)
+        orders = _first(_ORDERS, nder)
         # contract v first, once per v-derivative order, then u (two 2-operand contractions are
         # much faster than one 3-operand einsum)
         tv = {b: np.matmul(bv[b][:, None, None, :], net)[:, :, 0, :] for b in sorted({o[1] for o in orders})}
@@ -490,17 +490,23 @@ def _rotation_frame(d: np.ndarray) -> np.ndarray:
     return np.array([d, e1, np.cross(d, e1)])
 
 
-def _rotated(F: np.ndarray, v: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
-    """k-th U derivative of the vectors v (N, 3) rotated by U about F[0]; the axial part only for k = 0."""
-    a, b1, b2 = (v @ F.T).T
-    c, s_ = cu[:, 0], su[:, 0]
+def _turned(a, b1, b2, c, s, k: int, F: np.ndarray) -> np.ndarray:
+    """k-th U derivative of the vector a F[0] + b1 F[1] + b2 F[2] rotated by U about F[0]
+    (``c``, ``s``: cos U, sin U, broadcasting against the components); the axial part only for k = 0."""
     if k == 0:
-        x, y, ax = b1 * c - b2 * s_, b1 * s_ + b2 * c, a
+        x, y = b1 * c - b2 * s, b1 * s + b2 * c
     elif k == 1:
-        x, y, ax = -b1 * s_ - b2 * c, b1 * c - b2 * s_, 0.0 * a
+        x, y = -b1 * s - b2 * c, b1 * c - b2 * s
     else:
-        x, y, ax = -b1 * c + b2 * s_, -b1 * s_ - b2 * c, 0.0 * a
-    return np.stack([ax, x, y], axis=1) @ F
+        x, y = -b1 * c + b2 * s, -b1 * s - b2 * c
+    out = x[..., None] * F[1] + y[..., None] * F[2]
+    return out + a[..., None] * F[0] if k == 0 else out
+
+
+def _rotated(F: np.ndarray, v: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
+    """:func:`_turned` of the vectors v (N, 3) by their own U (``cu``, ``su``: (N, 1)), (N, 3)."""
+    a, b1, b2 = np.einsum("nj,kj->kn", v, F)       # components in the frame, without BLAS
+    return _turned(a, b1, b2, cu[:, 0], su[:, 0], k, F)
 
 
 def _revolution(ad, surf) -> _Reading:
@@ -524,6 +530,7 @@ def _revolution(ad, surf) -> _Reading:
             return [S, _rotated(F, c, cu, su, 1), _rotated(F, C[1], cu, su)]
         return [S, _rotated(F, c, cu, su, 1), _rotated(F, C[1], cu, su),
                 _rotated(F, c, cu, su, 2), _rotated(F, C[1], cu, su, 1), _rotated(F, C[2], cu, su)]
+
     def grid(V, nder=2):
         C = cev(np.asarray(V, float), min(nder, 2))
         # axial and in-plane components (a, b1, b2) of C - A, C', C'' in the frame F
@@ -543,17 +550,10 @@ def _revolution(ad, surf) -> _Reading:
 
 
 def _rotated_grid(F: np.ndarray, comps: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
-    """:func:`_rotated` on the grid: the vectors of components ``comps`` (3, nv) rotated by each
-    U (``cu``, ``su``: (nu, 1)), (nu, nv, 3); the axial part only for k = 0."""
-    a, b1, b2 = comps[0][None, :], comps[1][None, :], comps[2][None, :]
-    if k == 0:
-        x, y, ax = b1 * cu - b2 * su, b1 * su + b2 * cu, np.broadcast_to(a, (cu.shape[0], a.shape[1]))
-    elif k == 1:
-        x, y, ax = -b1 * su - b2 * cu, b1 * cu - b2 * su, None
-    else:
-        x, y, ax = -b1 * cu + b2 * su, -b1 * su - b2 * cu, None
-    out = x[..., None] * F[1] + y[..., None] * F[2]
-    return out if ax is None else out + ax[..., None] * F[0]
+    """:func:`_turned` on the grid: the vectors of components ``comps`` (3, nv) rotated by each
+    U (``cu``, ``su``: (nu, 1)), (nu, nv, 3)."""
+    a = np.broadcast_to(comps[0][None, :], (cu.shape[0], comps.shape[1]))
+    return _turned(a, comps[1][None, :], comps[2][None, :], cu, su, k, F)
 
 
 def _extrusion(ad, surf) -> _Reading:

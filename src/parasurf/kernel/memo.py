@@ -54,12 +54,31 @@ def shared() -> Iterator[None]:
         table.clear()
 
 
-def _find(table: _Table, kind: str, shape: Any, key: Hashable, oriented: bool) -> tuple[list, Any, bool]:
-    bucket = table.setdefault((kind, key, hash(shape)), [])
+def _same_shape(oriented: bool) -> Callable[[Any, Any], bool]:
+    """OpenCascade's identity: ``IsEqual`` (orientation too) or ``IsSame``."""
+    return (lambda a, b: a.IsEqual(b)) if oriented else (lambda a, b: a.IsSame(b))
+
+
+def _find(table: _Table, kind: str, obj: Any, key: Hashable, hashed: int,
+          same: Callable[[Any, Any], bool]) -> tuple[list, Any, bool]:
+    bucket = table.setdefault((kind, key, hashed), [])
     for seen, value in bucket:
-        if seen.IsEqual(shape) if oriented else seen.IsSame(shape):
+        if same(seen, obj):
             return bucket, value, True
     return bucket, None, False
+
+
+def _computed(kind: str, obj: Any, compute: Callable[[], T], key: Hashable, hashed: int,
+              same: Callable[[Any, Any], bool]) -> T:
+    """``compute()`` once per object (by ``same``) in the open block; every time without one."""
+    if not _TABLES:
+        return compute()
+    bucket, value, found = _find(_TABLES[-1], kind, obj, key, hashed, same)
+    if found:
+        return value
+    value = compute()
+    bucket.append((obj, value))
+    return value
 
 
 def remember(kind: str, shape: Any, value: Any, *, key: Hashable = (), oriented: bool = True,
@@ -72,7 +91,7 @@ def remember(kind: str, shape: Any, value: Any, *, key: Hashable = (), oriented:
     if not _TABLES:
         return
     table = _TABLES[-1]
-    bucket, _, _ = _find(table, kind, shape, key, oriented)
+    bucket, _, _ = _find(table, kind, shape, key, hash(shape), _same_shape(oriented))
     bucket.append((shape, value))
     if closing is not None:
         table.closing.append(closing)
@@ -82,7 +101,7 @@ def recalled(kind: str, shape: Any, *, key: Hashable = (), oriented: bool = True
     """The value kept for ``shape`` in the open block, or None."""
     if not _TABLES:
         return None
-    return _find(_TABLES[-1], kind, shape, key, oriented)[1]
+    return _find(_TABLES[-1], kind, shape, key, hash(shape), _same_shape(oriented))[1]
 
 
 def active() -> bool:
@@ -106,14 +125,7 @@ def remembered(kind: str, shape: Any, compute: Callable[[], T], *, key: Hashable
     oriented : bool
         The value depends on the orientation (``IsEqual``), else only on the shape (``IsSame``).
     """
-    if not _TABLES:
-        return compute()
-    bucket, value, found = _find(_TABLES[-1], kind, shape, key, oriented)
-    if found:
-        return value
-    value = compute()
-    bucket.append((shape, value))
-    return value
+    return _computed(kind, shape, compute, key, hash(shape), _same_shape(oriented))
 
 
 def of_object(kind: str, obj: Any, compute: Callable[[], T], *, key: Hashable = ()) -> T:
@@ -122,12 +134,4 @@ def of_object(kind: str, obj: Any, compute: Callable[[], T], *, key: Hashable = 
     For values of objects that are not shapes (an analytic surface's area): identity is the
     object's own (``is``); the table holds the object, so its ``id`` is not reused meanwhile.
     """
-    if not _TABLES:
-        return compute()
-    bucket = _TABLES[-1].setdefault((kind, key, id(obj)), [])
-    for seen, value in bucket:
-        if seen is obj:
-            return value
-    value = compute()
-    bucket.append((obj, value))
-    return value
+    return _computed(kind, obj, compute, key, id(obj), lambda a, b: a is b)

@@ -26,7 +26,7 @@ from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopoDS import TopoDS_Shape
 
 from ..errors import KernelError
-from . import evaluate, memo, topo
+from . import convert, evaluate, memo, topo
 
 __all__ = ["Props", "props", "solid_props", "FaceArea", "face_area", "SolidVolume", "solid_volume",
            "volume_gk", "PROPS_EPS", "AREA_PIECES", "PLANE_EPS", "GPROP_EPS", "QUADRATURE_CONVERGED",
@@ -222,9 +222,9 @@ def _gprop(shape, volume: bool, eps: float = PROPS_EPS) -> GProp_GProps:
     return g
 
 
-def _figures(shape, with_volume: bool, eps: float = PROPS_EPS) -> _Figures:
-    surface = _gprop(shape, volume=False, eps=eps)
-    measure = _gprop(shape, volume=True, eps=eps) if with_volume else surface
+def _figures(shape, with_volume: bool) -> _Figures:
+    surface = _gprop(shape, volume=False)
+    measure = _gprop(shape, volume=True) if with_volume else surface
     centre = measure.CentreOfMass()
     return _Figures(float(surface.Mass()), float(measure.Mass()) if with_volume else None,
                     np.array([centre.X(), centre.Y(), centre.Z()]))
@@ -456,7 +456,9 @@ def _quadrature_props(shape, faces, geometries, areas, solids) -> Props | None:
         return None
     if solids and sum(topo.count(solid, "face") for solid in solids) != len(faces):
         return None
-    whole = _figures(shape, bool(solids), SANITY_EPS)
+    # the sanity reference: GProp's undivided volume (or area) and its centroid, nothing else
+    whole = _gprop(shape, volume=bool(solids), eps=SANITY_EPS)
+    whole_centroid = convert.xyz(whole.CentreOfMass())
     boxes = np.array([geometry.box for geometry in geometries])
     o = 0.5 * (boxes[:, 0].min(axis=0) + boxes[:, 1].max(axis=0))
     first, square = np.zeros(3), np.zeros(3)
@@ -472,25 +474,26 @@ def _quadrature_props(shape, faces, geometries, areas, solids) -> Props | None:
     size = float(np.linalg.norm(boxes[:, 1].max(axis=0) - boxes[:, 0].min(axis=0)))
     if not solids:
         centroid = o + first / area
-        if not np.linalg.norm(centroid - whole.centroid) <= DIVISION_AGREEMENT * size:
+        if not np.linalg.norm(centroid - whole_centroid) <= DIVISION_AGREEMENT * size:
             return None
         return Props(None, area, _point(centroid), area_error, centroid_method="quadrature")
-    volumes = [solid_volume(solid, geometries, _solid_reference(solid, whole, len(solids))) for solid in solids]
+    volumes = [solid_volume(solid, geometries, _solid_reference(solid, float(whole.Mass()), len(solids)))
+               for solid in solids]
     if any(v.method != "quadrature" for v in volumes):
         return None
     volume = float(sum(v.volume for v in volumes))
     if volume == 0.0:    # no centroid (an empty or inside-out solid is refused by the callers)
         return None
     centroid = o + 0.5 * square / volume
-    if not np.linalg.norm(centroid - whole.centroid) <= DIVISION_AGREEMENT * size:
+    if not np.linalg.norm(centroid - whole_centroid) <= DIVISION_AGREEMENT * size:
         return None
     return Props(volume, area, _point(centroid), area_error, float(sum(v.error for v in volumes)), "quadrature")
 
 
-def _solid_reference(solid, whole: _Figures, n_solids: int) -> float:
-    """GProp's undivided volume of ``solid`` (the shape's own when it is the only solid)."""
-    if n_solids == 1 and whole.volume is not None:
-        return whole.volume
+def _solid_reference(solid, whole_volume: float, n_solids: int) -> float:
+    """GProp's undivided volume of ``solid`` (the shape's own, ``whole_volume``, when it is the only solid)."""
+    if n_solids == 1:
+        return whole_volume
     return float(_gprop(solid, volume=True, eps=SANITY_EPS).Mass())
 
 
