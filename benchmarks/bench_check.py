@@ -40,10 +40,16 @@ import numpy as np
 
 import parasurf as ps
 from parasurf.brep import build
+from parasurf.analytic.surfaces.mug import mug
+from parasurf.kernel import distance as kernel_distance
 from parasurf.kernel import evaluate as OP
+from parasurf.kernel import local as kernel_local
 
 N = 100
 TARGET_MS = 50.0
+#: samples per side of the whole cross-check, and its target in microseconds per sample (issue 11)
+WHOLE = 256
+WHOLE_TARGET_US = 1.5
 OCP_SUBSET_BSPLINE = 500
 AGREE = 1e-9
 
@@ -126,14 +132,39 @@ def _case(name, surface, rows, ocp_subset=None, repeats=5):
                      "status": status,
                      "max_rel_diff": diff,
                      "note": f"{sec * 1e3:.1f} ms; max |d - d_OCP| / size = {diff:.2g}; max d / size = {d.max() / size:.2g}"})
-    # the kernel re-evaluation at every foot (what cross_check adds to make distances the kernel's)
-    from parasurf.check import _kernel_eval
+    # point, normal, K, H at every foot: the kernel per point against parasurf's numpy evaluation
+    # confirmed by the kernel on a spread and the farthest feet (what cross_check does)
     res = ours[variants[0][0]][1]
-    sec, _ = _best(lambda: _kernel_eval(fg, res[0], res[1]), 3)
-    rows.append({"bench": "check", "case": f"{name}: kernel re-evaluation at 10,000 feet", "library": "OCP GeomLProp_SLProps",
-                 "seconds": sec, "points": P.shape[0], "points_per_s": P.shape[0] / sec, "ratio": None, "target": "",
-                 "status": "", "max_rel_diff": None, "note": f"{sec * 1e3:.1f} ms; per-point loop (point, normal, K, H)"})
+    t_kernel, kernel = _best(lambda: kernel_distance.local_props(fg.surface, res[0], res[1]), 3)
+    rows.append({"bench": "check", "case": f"{name}: point, normal, K, H at 10,000 feet", "library": "OCP GeomLProp_SLProps",
+                 "seconds": t_kernel, "points": P.shape[0], "points_per_s": P.shape[0] / t_kernel, "ratio": None,
+                 "target": "", "status": "", "max_rel_diff": None, "note": "per-point loop through the binding"})
+    check = kernel_local.LocalCheck()
+    sec, mine = _best(lambda: kernel_local.local_props(fg, res[0], res[1], res[2], size, check, 0), 3)
+    diff = float(np.max(np.linalg.norm(mine.points - kernel.points, axis=-1)) / size)
+    rows.append({"bench": "check", "case": f"{name}: point, normal, K, H at 10,000 feet",
+                 "library": "parasurf kernel.local (numpy, spot-checked)", "seconds": sec, "points": P.shape[0],
+                 "points_per_s": P.shape[0] / sec, "ratio": t_kernel / sec, "target": "agreement only",
+                 "status": "PASS" if diff <= AGREE and not check.disagreed else "FAIL", "max_rel_diff": diff,
+                 "note": f"{check.verified // 3} feet also by the kernel, {check.kernel // 3} singular ones only by it"})
     return b
+
+
+def _whole(label: str, surface) -> dict:
+    """The whole cross_check at WHOLE x WHOLE samples: microseconds per sample (best of 3)."""
+    from parasurf.check import cross_check
+    b = build(surface)
+    cross_check(surface, b, samples=(16, 16))        # imports and first calls out of the timing
+    sec, r = _best(lambda: cross_check(surface, b, samples=(WHOLE, WHOLE)), 3)
+    per = sec / r.n_points * 1e6
+    fixed = r.timings.get("measures", 0.0) + r.timings.get("validity", 0.0)
+    parts = ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in r.timings.items() if k != "total")
+    return {"bench": "check", "case": f"{label}: whole cross_check {WHOLE} x {WHOLE}", "library": "parasurf",
+            "seconds": sec, "points": r.n_points, "points_per_s": r.n_points / sec, "ratio": None,
+            "target": f"<= {WHOLE_TARGET_US:g} us/sample", "status": "PASS" if r.passed and per <= WHOLE_TARGET_US else "FAIL",
+            "max_rel_diff": r.max_distance / r.size,
+            "note": (f"{per:.2f} us/sample ({(sec - fixed) / r.n_points * 1e6:.2f} without the per-part area, "
+                     f"volume and validity); {parts}")}
 
 
 def run() -> list[dict]:
@@ -141,17 +172,9 @@ def run() -> list[dict]:
     sphere = ps.Sphere(2.0)
     b = _case("sphere", sphere, rows)
     _case("bicubic B-spline", _bspline_surface(), rows, ocp_subset=OCP_SUBSET_BSPLINE, repeats=3)
-    from parasurf.analytic.surfaces.mug import mug
     _case("mug (B-spline profile revolved)", mug(), rows, ocp_subset=OCP_SUBSET_BSPLINE, repeats=3)
-    from parasurf.check import cross_check
-    t0 = time.perf_counter()
-    r = cross_check(sphere, b, samples=(N, N))
-    sec = time.perf_counter() - t0
-    parts = ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in r.timings.items() if k != "total")
-    rows.append({"bench": "check", "case": "sphere: whole cross_check 100 x 100", "library": "parasurf",
-                 "seconds": sec, "points": r.n_points, "points_per_s": r.n_points / sec, "ratio": None, "target": "",
-                 "status": "PASS" if r.passed else "FAIL", "max_rel_diff": r.max_distance / r.size,
-                 "note": parts})
+    for label, surface in (("sphere", sphere), ("mug", mug()), ("bicubic B-spline", _bspline_surface())):
+        rows.append(_whole(label, surface))
     return rows
 
 

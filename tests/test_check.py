@@ -237,12 +237,16 @@ def test_bad_surface():
 
 # -- the bulk evaluator matches the kernel -------------------------------------------------
 def _faces_for_evaluator_test():
-    from build123d import Solid
+    from build123d import Axis, Solid
     out = {}
     for name, s in [("sphere", Solid.make_sphere(2)), ("cyl", Solid.make_cylinder(1, 3)),
                     ("cone", Solid.make_cone(2, 1, 3)), ("torus", Solid.make_torus(3, 1))]:
         for i, f in enumerate(evaluate.faces_of(s.wrapped)):
             out[f"{name}{i}"] = f
+        # the same, tilted and moved: no component of the frame is zero
+        tilted = s.rotate(Axis((1, -2, 0.5), (0.3, 0.8, 0.5)), 37.0).translate((4, -3, 7))
+        for i, f in enumerate(evaluate.faces_of(tilted.wrapped)):
+            out[f"{name}{i}_tilted"] = f
     ax = gp_Ax2(gp_Pnt(0, 10, 0), gp_Dir(0, 0, 1), gp_Dir(math.cos(0.7), math.sin(0.7), 0))
     rev = Geom_SurfaceOfRevolution(Geom_Ellipse(gp_Elips(ax, 5.0, 1.0)), gp_Ax1(gp_Pnt(1, 2, 0), gp_Dir(1, 0.2, 0)))
     out["rev_ellipse"] = BRepBuilderAPI_MakeFace(rev, 1e-7).Face()

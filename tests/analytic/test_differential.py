@@ -30,6 +30,7 @@ from parasurf.analytic.differential import (
     grid_curvature,
     grid_fundamental_forms,
     is_developable,
+    mean_gaussian,
 )
 from parasurf.analytic.splines import BezierCurve
 from parasurf.analytic.surfaces.coons import BicubicCoons
@@ -100,6 +101,22 @@ def test_torus_curvature_closed_form():
     kmer = np.where((np.abs(np.abs(c.k_min) - 1 / r) < 1e-9)[..., None], c.dir_min, c.dir_max)
     assert np.allclose(np.abs(np.einsum("...i,...i->...", kmer, qt)), 1.0,
                        atol=1e-9)
+
+
+def test_mean_gaussian_alone_torus_closed_form_and_degenerate():
+    k, r = 3.0, 1.0
+    tor = Torus(0.5, k, r, r)
+    t = np.linspace(0.05, 2 * np.pi - 0.05, 300)      # 1500 points: more than one block of the loop
+    p = np.linspace(0.0, 2 * np.pi, 5)
+    H, K = mean_gaussian(tor.grid_derivatives(t, p))
+    rho = k + r * np.sin(t)
+    assert H.shape == K.shape == (300, 5)
+    assert np.allclose(K, (np.sin(t) / (r * rho))[:, None], rtol=0, atol=1e-13)
+    assert np.allclose(np.abs(H), np.abs(1 / r + np.sin(t) / rho)[:, None] / 2, rtol=0, atol=1e-13)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        H, K = mean_gaussian(Sphere(1.0).derivatives(np.array([0.0, 1.0]), np.array([0.5, 0.5])))
+    assert np.isnan(H[0]) and np.isnan(K[0]) and K[1] == pytest.approx(1.0, abs=1e-14)
 
 
 def test_cylinder_curvature():

@@ -23,7 +23,8 @@ from ._types import BoolArray, FloatArray
 from .base import Derivatives, Surface
 
 __all__ = ["Curvature", "FundamentalForms", "curvature", "grid_curvature", "fundamental_forms",
-           "grid_fundamental_forms", "classify", "is_developable", "curvature_from_derivatives"]
+           "grid_fundamental_forms", "classify", "is_developable", "curvature_from_derivatives",
+           "mean_gaussian"]
 
 _DEGENERATE = 1e-12
 _UMBILIC = 1e-9
@@ -128,6 +129,27 @@ def curvature_from_derivatives(d: Derivatives, *, degenerate: float = _DEGENERAT
     sc = out_s.reshape((4,) + shape[:-1])
     dd = out_d.reshape((2,) + shape)
     return Curvature(sc[0], sc[1], sc[2], sc[3], dd[0], dd[1])
+
+
+def mean_gaussian(d: Derivatives, *, degenerate: float = _DEGENERATE) -> tuple[FloatArray, FloatArray]:
+    """H and K alone (Eq. 6-47, 6-48) from exact derivatives, NaN where degenerate; shape (...).
+
+    The same figures as :func:`curvature_from_derivatives` without the principal curvatures and
+    directions (the cross-check's samples need only these two).
+    """
+    shape = np.broadcast_shapes(*(x.shape for x in d))
+    flat = [np.broadcast_to(x, shape).reshape(-1, 3) for x in d]
+    n = flat[0].shape[0]
+    out = np.empty((2, n))
+    step = 8192
+    for i in range(0, n, step):
+        j = min(n, i + step)
+        _, E, F, G, W2, A, B, C = _basics(Derivatives(*(x[i:j] for x in flat)), degenerate)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            inv_w2 = 1.0 / W2
+            np.multiply(A * C - B * B, inv_w2 * inv_w2, out=out[1, i:j])
+            np.multiply(A * G - 2.0 * B * F + C * E, (0.5 * np.sqrt(inv_w2)) * inv_w2, out=out[0, i:j])
+    return out[0].reshape(shape[:-1]), out[1].reshape(shape[:-1])
 
 
 def _curvature_block(d: Derivatives, degenerate: float, out_s: FloatArray, out_d: FloatArray) -> None:

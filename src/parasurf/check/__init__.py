@@ -110,7 +110,8 @@ def _report(samples: Samples, limits: Bounds, feet: Feet, normals: NormalCompari
     counts = {"faces": len(feet.faces), "carrying_faces": len(areas.carrying), "measured_faces": len(areas.measured),
               "degenerate": normals.degenerate, "creases": normals.creases, "edge_switched": normals.edge_switched,
               "fallback": feet.fallback, "upper_bound": feet.upper_bound, "ocp_subsample": feet.subsample,
-              "ocp_closer": feet.closer}
+              "ocp_closer": feet.closer, "feet_numpy": feet.local.numpy, "feet_kernel": feet.local.kernel,
+              "feet_verified": feet.local.verified, "faces_disagreed": len(feet.local.disagreed)}
     how = {"scope": ref.scope.value, "analytic_method": ref.method, "analytic_error": ref.error,
            "analytic_parts": [list(p) for p in ref.parts], "area_method": areas.methods,
            "area_brep_gprop": areas.gprop, "volume_method": volumes.methods, "volume_brep_gprop": volumes.gprop}
@@ -121,7 +122,8 @@ def _report(samples: Samples, limits: Bounds, feet: Feet, normals: NormalCompari
         area_analytic=areas.analytic, area_brep=areas.brep, area_error=areas.error,
         volume_analytic=volumes.analytic, volume_brep=volumes.brep, volume_error=volumes.error,
         valid=valid.valid, passed=outcome.passed, reasons=outcome.reasons, bounds=limits.to_dict(), counts=counts,
-        validity={**valid.to_dict(), "ocp_subsample_max_difference": feet.subsample_difference},
+        validity={**valid.to_dict(), "ocp_subsample_max_difference": feet.subsample_difference,
+                  "feet_numpy_kernel_max_difference": feet.local.max_difference},
         timings=timings, kind=kind, notes=notes, measures=how,
         us=samples.us, vs=samples.vs, distances=d.reshape(samples.shape).copy())
 

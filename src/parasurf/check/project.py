@@ -3,13 +3,16 @@
 :func:`bulk` finds the nearest foot of every sample over the faces (:mod:`parasurf.kernel.project`:
 closed forms on elementary surfaces, a vectorized Newton iteration on B-spline, Bézier, revolution
 and extrusion faces, seeded by the build's ``face_param`` or a grid on the face; faces without a
-bulk evaluator projected per point by OCP). :func:`evaluate_feet` has the kernel re-evaluate point,
-normal and curvature there and measures from the kernel's point. Then :func:`reproject` redoes by
+bulk evaluator projected per point by OCP). :func:`evaluate_feet` evaluates point, normal and
+curvature there (the face's numpy evaluator, spot-checked against the kernel's ``GeomLProp_SLProps``
+on every face, the kernel's own at singular feet and wherever the spot check fails:
+:mod:`parasurf.kernel.local`) and measures from that point. Then :func:`reproject` redoes by
 OCP's unseeded projection a foot whose residual is not along the kernel normal; :func:`measure_failing`
 measures each point still over the bound against the whole shape, worst first, at most
 ``MAX_FALLBACK`` (the rest keep an upper bound, counted); :func:`subsample` re-projects
-``OCP_SUBSAMPLE`` points by OCP as an independent check. Every distance is thus one to a point the
-kernel evaluated: an error of the numpy side can make a distance too large, never too small.
+``OCP_SUBSAMPLE`` points by OCP as an independent check. Every distance is thus one to a point of
+the face's own geometry, evaluated by a numpy evaluator that the kernel confirmed on that face
+(the farthest feet among the confirmed ones).
 """
 from __future__ import annotations
 
@@ -20,6 +23,7 @@ import numpy as np
 
 from ..kernel import distance as kernel_distance
 from ..kernel import evaluate, topo
+from ..kernel import local as kernel_local
 from ..kernel import project as kernel_project
 from ..tolerances import Tolerances
 from .sample import Samples
@@ -63,6 +67,8 @@ class Feet:
         subsample; subsample points where OCP found a nearer foot.
     subsample_difference : float
         Largest |OCP distance - distance| over the subsample.
+    local : LocalCheck
+        How :func:`evaluate_feet` evaluated the feet (numpy, kernel, spot-checked).
     """
 
     faces: list
@@ -83,6 +89,7 @@ class Feet:
     subsample: int = 0
     closer: int = 0
     subsample_difference: float = 0.0
+    local: kernel_local.LocalCheck = field(default_factory=kernel_local.LocalCheck)
 
     def set_local(self, index: np.ndarray, local: kernel_distance.LocalProps) -> None:
         """Store the kernel's point, normal and curvature at the feet ``index``."""
@@ -99,7 +106,8 @@ def read_faces(shape) -> list:
 
 
 def _seeds(samples: Samples, faces: list, face_param: Callable | None):
-    if face_param is None or len(faces) != 1:
+    """The build's foot parameters of the samples, for a single face that has no closed-form foot."""
+    if face_param is None or len(faces) != 1 or faces[0].foot is not None:
         return None
     seeds = np.asarray(face_param(*samples.parameters()), dtype=float)
     return seeds[..., 0], seeds[..., 1]
@@ -117,10 +125,14 @@ def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: floa
     points, size, n = samples.points, samples.size, samples.points.shape[0]
     seeds = _seeds(samples, faces, face_param)
     feet = Feet(faces, np.full(n, -1), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.full(n, np.inf))
-    order = np.argsort([float(np.min(kernel_project.box_distance(points, f.box))) for f in faces])
+    order = [0] if len(faces) == 1 else np.argsort([float(np.min(kernel_project.box_distance(points, f.box)))
+                                                     for f in faces])
     for k in order:
         face = faces[k]
-        candidates = np.nonzero(kernel_project.box_distance(points, face.box) <= feet.distance + bound)[0]
+        if len(faces) == 1:   # every point's nearest face
+            candidates = np.arange(n)
+        else:
+            candidates = np.nonzero(kernel_project.box_distance(points, face.box) <= feet.distance + bound)[0]
         if candidates.size == 0:
             continue
         if face.evaluate is None:
@@ -142,7 +154,8 @@ def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: floa
 
 
 def evaluate_feet(feet: Feet, samples: Samples) -> Feet:
-    """The kernel's point, normal and curvature at every foot; distances from the kernel's points."""
+    """Point, normal and curvature at every foot (:func:`parasurf.kernel.local.local_props`: numpy
+    spot-checked by the kernel, the kernel's at singular feet); distances from those points."""
     lost = feet.face < 0
     if np.any(lost):
         # no face produced a foot (unsupported faces where OCP found none): evaluate face 0 at
@@ -152,12 +165,20 @@ def evaluate_feet(feet: Feet, samples: Samples) -> Feet:
         feet.u[lost], feet.v[lost] = 0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3])
         feet.clipped[lost] = True
     n = feet.face.size
-    feet.points, feet.normals = np.empty((n, 3)), np.full((n, 3), np.nan)
-    feet.gaussian, feet.mean = np.full(n, np.nan), np.full(n, np.nan)
-    for k in np.unique(feet.face):
-        index = np.nonzero(feet.face == k)[0]
-        feet.set_local(index, kernel_distance.local_props(feet.faces[k].surface, feet.u[index], feet.v[index]))
-    feet.distance = np.linalg.norm(samples.points - feet.points, axis=-1)
+    used = np.nonzero(np.bincount(feet.face, minlength=len(feet.faces)))[0]
+    if used.size == 1:   # one face carries every foot: no gathering and scattering
+        k = int(used[0])
+        local = kernel_local.local_props(feet.faces[k], feet.u, feet.v, feet.distance, samples.size, feet.local, k)
+        feet.points, feet.normals, feet.gaussian, feet.mean = local.points, local.normals, local.gaussian, local.mean
+    else:
+        feet.points, feet.normals = np.empty((n, 3)), np.full((n, 3), np.nan)
+        feet.gaussian, feet.mean = np.full(n, np.nan), np.full(n, np.nan)
+        for j in used:
+            index = np.nonzero(feet.face == j)[0]
+            feet.set_local(index, kernel_local.local_props(feet.faces[j], feet.u[index], feet.v[index],
+                                                           feet.distance[index], samples.size, feet.local, int(j)))
+    r = samples.points - feet.points
+    feet.distance = np.sqrt(np.einsum("ij,ij->i", r, r))
     feet.shape_measured = np.zeros(n, dtype=bool)
     return feet
 

@@ -54,10 +54,15 @@ class CheckReport:
     counts : dict
         faces, carrying_faces, degenerate (skipped for normals/curvature), creases, edge_switched,
         fallback (per-point kernel projections), upper_bound (points left with an upper bound
-        only), ocp_subsample, ocp_closer (subsample points where OCP found a nearer foot).
+        only), ocp_subsample, ocp_closer (subsample points where OCP found a nearer foot),
+        feet_numpy, feet_kernel, feet_verified (feet evaluated by the face's numpy evaluator, by
+        ``GeomLProp_SLProps``, and by both and compared: :mod:`parasurf.kernel.local`),
+        faces_disagreed (faces whose spot check failed, evaluated wholly by the kernel).
     validity : dict
         brepcheck, self_intersection (True = interference found, None = not decided),
-        statuses, timed_out, solid_volumes, bbox_finite, ocp_subsample_max_difference.
+        statuses, timed_out, solid_volumes, bbox_finite, ocp_subsample_max_difference,
+        feet_numpy_kernel_max_difference (largest numpy-to-kernel point difference over the verified
+        feet, relative to the size).
     timings : dict
         Seconds: analytic, projection (bulk foot search), kernel_eval, fallback, measures,
         validity, total.

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..analytic import _validate
 from ..analytic.base import Surface
-from ..analytic.differential import curvature_from_derivatives
+from ..analytic.differential import mean_gaussian
 from ..tolerances import Tolerances
 
 __all__ = ["Samples", "sample", "sample_params", "samples_arg", "creases", "offset", "limit_normals"]
@@ -126,14 +126,14 @@ def sample(surface: Surface, grid: tuple[int, int], tolerances: Tolerances) -> S
         degenerate = np.ones(length.shape, bool)
     with np.errstate(invalid="ignore", divide="ignore"):
         normals = normals / length[:, None]
-        curvature = curvature_from_derivatives(derivatives)
+        mean, gaussian = mean_gaussian(derivatives)
     interior = np.zeros(grid, dtype=bool)
     interior[1:-1, 1:-1] = True
     size = surface.extent()
     if not size > 0:
         raise ValueError("surface: all samples coincide; the surface has no size to check against")
-    return Samples(us, vs, points, normals, degenerate, np.asarray(curvature.H).ravel(),
-                   np.asarray(curvature.K).ravel(), interior.ravel(), creases(surface, us, vs, tolerances), size)
+    return Samples(us, vs, points, normals, degenerate, mean.ravel(), gaussian.ravel(), interior.ravel(),
+                   creases(surface, us, vs, tolerances), size)
 
 
 #: how far (a share of the domain) a degenerate sample's parameters move towards the domain's

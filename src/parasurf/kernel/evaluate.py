@@ -12,9 +12,11 @@ evaluated in numpy for all points at once, with exact first and second derivativ
   (trimmed or not).
 
 The readers are a registry by the adaptor's surface (and curve) type. :mod:`.project` finds
-foot points with these evaluators; :mod:`parasurf.check` re-evaluates every foot point with
-``GeomLProp_SLProps``, so a wrong numpy evaluation could only make a distance too large, never
-too small.
+foot points with these evaluators, and :mod:`.local` gives point, normal and curvature at the feet
+with them, each face's evaluation confirmed by ``GeomLProp_SLProps`` on a spread of its feet and
+its farthest ones (the kernel's figures wherever they disagree). Every evaluator is tested against
+the kernel's ``D2`` on faces in tilted frames (``tests/test_check.py``). The elementary ones work
+column by column (:func:`_comb`), without BLAS.
 """
 from __future__ import annotations
 
@@ -371,9 +373,40 @@ def _frame(pos):
             convert.xyz(pos.Direction()))
 
 
+def _dot3(d: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """d . x for points (N, 3) and one vector (3,), by components (no BLAS call)."""
+    return d[:, 0] * x[0] + d[:, 1] * x[1] + d[:, 2] * x[2]
+
+
 def _local_coords(P, o, x, y, z):
     d = P - o
-    return d @ x, d @ y, d @ z
+    return _dot3(d, x), _dot3(d, y), _dot3(d, z)
+
+
+def _comb(n, o: np.ndarray | None, *terms) -> np.ndarray:
+    """o + sum of c_i w_i as (*n, 3), for (coefficient broadcasting to n, vector (3,)) terms, column
+    by column (``n`` an int or a shape).
+
+    Column-wise scalar arithmetic: no (N, 3) temporaries per term, no BLAS call, and a zero
+    component of a frame vector (an axis-aligned frame) costs nothing.
+    """
+    out = np.empty((*np.atleast_1d(n), 3))
+    for k in range(3):
+        col = out[..., k]
+        started = False
+        for c, w in terms:
+            if w[k] == 0.0:
+                continue
+            if started:
+                col += c * w[k]
+            else:
+                np.multiply(c, w[k], out=col)
+                started = True
+        if not started:
+            col.fill(0.0)
+        if o is not None and o[k] != 0.0:
+            col += o[k]
+    return out
 
 
 def _zeros(n: int) -> np.ndarray:
@@ -386,8 +419,12 @@ def _plane(ad, surf) -> _Reading:
 
     def ev(U, V, nder=2):
         n = U.shape[0]
-        out = [o + U[:, None] * x + V[:, None] * y, np.broadcast_to(x, (n, 3)), np.broadcast_to(y, (n, 3))]
-        return _first(out + [_zeros(n)] * 3, nder)
+        out = [_comb(n, o, (U, x), (V, y))]
+        if nder >= 1:
+            out += [np.broadcast_to(x, (n, 3)), np.broadcast_to(y, (n, 3))]
+        if nder >= 2:
+            out += [_zeros(n)] * 3
+        return out
 
     def foot(P):
         a, b, _ = _local_coords(P, o, x, y, z)
@@ -402,11 +439,14 @@ def _cylinder(ad, surf) -> _Reading:
     R = g.Radius()
 
     def ev(U, V, nder=2):
-        c, s = np.cos(U)[:, None], np.sin(U)[:, None]
-        e, de = c * x + s * y, -s * x + c * y
         n = U.shape[0]
-        return _first([o + R * e + V[:, None] * z, R * de, np.broadcast_to(z, (n, 3)), -R * e, _zeros(n),
-                       _zeros(n)], nder)
+        a, b = R * np.cos(U), R * np.sin(U)
+        out = [_comb(n, o, (a, x), (b, y), (V, z))]
+        if nder >= 1:
+            out += [_comb(n, None, (-b, x), (a, y)), np.broadcast_to(z, (n, 3))]
+        if nder >= 2:
+            out += [_comb(n, None, (-a, x), (-b, y)), _zeros(n), _zeros(n)]
+        return out
 
     def foot(P):
         a, b, h = _local_coords(P, o, x, y, z)
@@ -422,12 +462,16 @@ def _cone(ad, surf) -> _Reading:
     sa, ca = np.sin(al), np.cos(al)
 
     def ev(U, V, nder=2):
-        c, s = np.cos(U)[:, None], np.sin(U)[:, None]
-        e, de = c * x + s * y, -s * x + c * y
-        r = (R + V * sa)[:, None]
         n = U.shape[0]
-        return _first([o + r * e + (V * ca)[:, None] * z, r * de, sa * e + ca * z, -r * e, sa * de, _zeros(n)],
-                      nder)
+        cu, su = np.cos(U), np.sin(U)
+        r = R + V * sa
+        a, b = r * cu, r * su
+        out = [_comb(n, o, (a, x), (b, y), (V * ca, z))]
+        if nder >= 1:
+            out += [_comb(n, None, (-b, x), (a, y)), _comb(n, z * ca, (sa * cu, x), (sa * su, y))]
+        if nder >= 2:
+            out += [_comb(n, None, (-a, x), (-b, y)), _comb(n, None, (-sa * su, x), (sa * cu, y)), _zeros(n)]
+        return out
 
     def foot(P):
         a, b, h = _local_coords(P, o, x, y, z)
@@ -443,11 +487,18 @@ def _sphere(ad, surf) -> _Reading:
     R = g.Radius()
 
     def ev(U, V, nder=2):
-        cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
-        cv, sv = np.cos(V)[:, None], np.sin(V)[:, None]
-        e, de = cu * x + su * y, -su * x + cu * y
-        return _first([o + R * cv * e + R * sv * z, R * cv * de, -R * sv * e + R * cv * z,
-                       -R * cv * e, -R * sv * de, -R * cv * e - R * sv * z], nder)
+        n = U.shape[0]
+        cu, su = np.cos(U), np.sin(U)
+        rc, rs = R * np.cos(V), R * np.sin(V)
+        a, b = rc * cu, rc * su
+        out = [_comb(n, o, (a, x), (b, y), (rs, z))]
+        if nder >= 1:
+            c, d = rs * cu, rs * su
+            out += [_comb(n, None, (-b, x), (a, y)), _comb(n, None, (-c, x), (-d, y), (rc, z))]
+            if nder >= 2:
+                out += [_comb(n, None, (-a, x), (-b, y)), _comb(n, None, (d, x), (-c, y)),
+                        _comb(n, None, (-a, x), (-b, y), (-rs, z))]
+        return out
 
     def foot(P):
         a, b, h = _local_coords(P, o, x, y, z)
@@ -462,12 +513,19 @@ def _torus(ad, surf) -> _Reading:
     R, r = g.MajorRadius(), g.MinorRadius()
 
     def ev(U, V, nder=2):
-        cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
-        cv, sv = np.cos(V)[:, None], np.sin(V)[:, None]
-        e, de = cu * x + su * y, -su * x + cu * y
-        rr = R + r * cv
-        return _first([o + rr * e + r * sv * z, rr * de, -r * sv * e + r * cv * z,
-                       -rr * e, -r * sv * de, -r * cv * e - r * sv * z], nder)
+        n = U.shape[0]
+        cu, su = np.cos(U), np.sin(U)
+        rc, rs = r * np.cos(V), r * np.sin(V)
+        rr = R + rc
+        a, b = rr * cu, rr * su
+        out = [_comb(n, o, (a, x), (b, y), (rs, z))]
+        if nder >= 1:
+            c, d = rs * cu, rs * su
+            out += [_comb(n, None, (-b, x), (a, y)), _comb(n, None, (-c, x), (-d, y), (rc, z))]
+            if nder >= 2:
+                out += [_comb(n, None, (-a, x), (-b, y)), _comb(n, None, (d, x), (-c, y)),
+                        _comb(n, None, (-rc * cu, x), (-rc * su, y), (-rs, z))]
+        return out
 
     def foot(P):
         a, b, h = _local_coords(P, o, x, y, z)
@@ -499,14 +557,20 @@ def _turned(a, b1, b2, c, s, k: int, F: np.ndarray) -> np.ndarray:
         x, y = -b1 * s - b2 * c, b1 * c - b2 * s
     else:
         x, y = -b1 * c + b2 * s, -b1 * s - b2 * c
-    out = x[..., None] * F[1] + y[..., None] * F[2]
-    return out + a[..., None] * F[0] if k == 0 else out
+    if k == 0:
+        return _comb(x.shape, None, (x, F[1]), (y, F[2]), (a, F[0]))
+    return _comb(x.shape, None, (x, F[1]), (y, F[2]))
 
 
-def _rotated(F: np.ndarray, v: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
-    """:func:`_turned` of the vectors v (N, 3) by their own U (``cu``, ``su``: (N, 1)), (N, 3)."""
-    a, b1, b2 = np.einsum("nj,kj->kn", v, F)       # components in the frame, without BLAS
-    return _turned(a, b1, b2, cu[:, 0], su[:, 0], k, F)
+def _components(F: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Components (3, N) of the vectors v (N, 3) in the frame F, without BLAS."""
+    return np.stack([_dot3(v, F[0]), _dot3(v, F[1]), _dot3(v, F[2])])
+
+
+def _rotated(F: np.ndarray, comps: np.ndarray, c: np.ndarray, s: np.ndarray, k: int = 0) -> np.ndarray:
+    """:func:`_turned` of the vectors of components ``comps`` (3, N) by their own U (``c``, ``s``:
+    cos U, sin U, (N,)), (N, 3)."""
+    return _turned(comps[0], comps[1], comps[2], c, s, k, F)
 
 
 def _revolution(ad, surf) -> _Reading:
@@ -521,20 +585,23 @@ def _revolution(ad, surf) -> _Reading:
 
     def ev(U, V, nder=2):
         C = cev(V, min(nder, 2))
-        c = C[0] - A
-        cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
-        S = A + _rotated(F, c, cu, su)
+        c0 = _components(F, C[0] - A)
+        cu, su = np.cos(U), np.sin(U)
+        S = _rotated(F, c0, cu, su)
+        S += A
         if nder == 0:
             return [S]
+        c1 = _components(F, C[1])
+        out = [S, _rotated(F, c0, cu, su, 1), _rotated(F, c1, cu, su)]
         if nder == 1:
-            return [S, _rotated(F, c, cu, su, 1), _rotated(F, C[1], cu, su)]
-        return [S, _rotated(F, c, cu, su, 1), _rotated(F, C[1], cu, su),
-                _rotated(F, c, cu, su, 2), _rotated(F, C[1], cu, su, 1), _rotated(F, C[2], cu, su)]
+            return out
+        return out + [_rotated(F, c0, cu, su, 2), _rotated(F, c1, cu, su, 1),
+                      _rotated(F, _components(F, C[2]), cu, su)]
 
     def grid(V, nder=2):
         C = cev(np.asarray(V, float), min(nder, 2))
         # axial and in-plane components (a, b1, b2) of C - A, C', C'' in the frame F
-        comps = [np.einsum("nj,kj->kn", v, F) for v in (C[0] - A, *C[1:])]
+        comps = [_components(F, v) for v in (C[0] - A, *C[1:])]
 
         def rows(U):
             cu, su = np.cos(U)[:, None], np.sin(U)[:, None]

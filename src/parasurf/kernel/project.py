@@ -4,8 +4,9 @@
 by :func:`parasurf.kernel.evaluate.face_geometry`: in closed form on elementary surfaces, else
 by a damped Newton iteration on |S(U, V) - P|^2 seeded by the caller's parameters or by the
 nearest point of a grid on the face (k-d tree). The numpy evaluation only chooses the
-parameters: :mod:`parasurf.check` re-evaluates every foot with the kernel, so a wrong choice can
-only make a distance too large (a point of the face that is not the nearest), never too small.
+parameters: :mod:`parasurf.check` evaluates every foot on the face's geometry (spot-checked by the
+kernel, :mod:`parasurf.kernel.local`), so a wrong choice can only make a distance too large (a
+point of the face that is not the nearest), never too small.
 """
 from __future__ import annotations
 
@@ -138,8 +139,8 @@ def _closed_form(fg: FaceGeom, P: np.ndarray):
     """:func:`project` on an elementary surface: the foot in closed form."""
     U, V = fg.foot_params(P)
     U, V, clipped = _wrap_clip(fg, U, V)
-    S = fg.derivatives(U, V, 0)[0]
-    return U, V, np.linalg.norm(P - S, axis=-1), clipped, np.ones(P.shape[0], dtype=bool)
+    r = P - fg.derivatives(U, V, 0)[0]
+    return U, V, np.sqrt(np.einsum("ij,ij->i", r, r)), clipped, np.ones(P.shape[0], dtype=bool)
 
 
 def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | None, size: float,
@@ -197,7 +198,7 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
         U[active], V[active] = nu, nv
         done = move <= step_tol
         # the point after a converged step, to first order (error ~ kappa step^2 <= 1e-17 size);
-        # it only ranks faces: cross_check re-evaluates every foot with the kernel
+        # it only ranks faces: cross_check evaluates every foot again (kernel.local)
         S, Su, Sv = derivs[:3]
         S_final[active[done]] = (S + Su * step_u[:, None] + Sv * step_v[:, None])[done]
         converged[active[done]] = True

@@ -306,12 +306,20 @@ class Revolution(Surface):
         _, r0, b0 = p0
         a1, r1, b1 = p1
         a2, r2, b2 = p2
+
+        def turn(a: FloatArray | None, r: FloatArray, b: FloatArray, cr: FloatArray, sb: FloatArray) -> FloatArray:
+            # a + cr r + sb b in place (r * cr already has the full shape: r and b share theirs)
+            out = r * cr
+            out += b * sb
+            if a is not None:
+                out += a
+            return out
         return Derivatives(
-            Qu=a1 + r1 * c + b1 * s,
-            Qv=-r0 * s + b0 * c,
-            Quu=a2 + r2 * c + b2 * s,
-            Quv=-r1 * s + b1 * c,
-            Qvv=-r0 * c - b0 * s,
+            Qu=turn(a1, r1, b1, c, s),
+            Qv=turn(None, b0, r0, c, -s),
+            Quu=turn(a2, r2, b2, c, s),
+            Quv=turn(None, b1, r1, c, -s),
+            Qvv=turn(None, r0, b0, -c, -s),
         )
 
     def _derivatives(self, t: FloatArray, phi: FloatArray) -> Derivatives:
@@ -333,7 +341,7 @@ class Revolution(Surface):
         p2 = col(self._split_vector(prof._derivative(ts, 2)))
         shape = (len(ts), len(phis), 3)
         d = self._assemble(p0, p1, p2, np.cos(phis)[None, :, None], np.sin(phis)[None, :, None])
-        return Derivatives(*(np.broadcast_to(x, shape).copy() for x in d))
+        return Derivatives(*(x if x.shape == shape else np.broadcast_to(x, shape).copy() for x in d))
 
     def __repr__(self) -> str:
         return (f"{type(self).__name__}({self.profile!r}, axis_point={self.axis_point.tolist()}, "
