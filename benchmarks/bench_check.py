@@ -15,9 +15,12 @@ umin, umax, vmin, vmax)``), which is what a plain OCP cross-check would do. On t
 face OCP takes milliseconds per point, so it is timed on 500 evenly spread points and its
 per-point cost extrapolated to 10,000 (said so in the row's note).
 
-Also reported, without a target: the kernel re-evaluation that ``cross_check`` performs at
-every foot (``GeomLProp_SLProps``: point, normal, K, H; a per-point Python loop), and the whole
-``cross_check`` at 100 x 100 samples.
+Also reported: point, normal, K and H at the 10,000 feet by the kernel per point
+(``GeomLProp_SLProps``) against :func:`parasurf.kernel.local.local_props` (the face's numpy
+evaluator, confirmed by the kernel on a spread and the farthest feet), which is what
+``cross_check`` uses; and the whole ``cross_check`` at 256 x 256 samples on the sphere, the mug
+and the B-spline patch, in microseconds per sample (target <= 1.5, issue 11), with the share
+that is per part rather than per sample (B-rep area, volume, validity) said in the note.
 
 Target: the bulk projection of 10,000 points onto an exact face in at most 50 ms, on the path
 ``cross_check`` takes with a ``BrepBuild`` (closed form, or seeded by ``face_param``); the
@@ -25,12 +28,13 @@ unseeded B-spline row (a bare shape) is reported against OCP without a time targ
 are compared with OCP's on every timed point (max |difference| relative to the part size, must
 stay below 1e-9).
 
-Measured during development (2 shared cores, load 1.7-4; see ``out/bench.json`` for the
-latest run): sphere closed form 1.8-2.6 ms against OCP 33-55 ms (13-22x); bicubic B-spline
-seeded 14-50 ms (the upper figure under heavy load) against OCP 5.9-8.5 s extrapolated
-(120-410x), unseeded 56-166 ms; mug seeded 6-15 ms against OCP 5.4-10.9 s (~900x), unseeded
-29-100 ms; kernel re-evaluation 42-88 ms per 10,000 feet; the whole 100 x 100 sphere
-cross-check 0.10-0.18 s. Agreement with OCP 1.5-3.5e-16 of the size in every row.
+Measured (2 shared cores, load 0.8; see ``out/bench.json`` for the latest run): sphere closed
+form 0.9 ms against OCP 40 ms; bicubic B-spline seeded 16 ms against OCP 4.7 s extrapolated
+(300x), unseeded 58 ms; mug seeded 7.6 ms against OCP 5.9 s (770x), unseeded 37 ms; point,
+normal, K, H at the feet 3.2 / 14 / 7.2 ms against GeomLProp's 45-50 ms (14x / 3.5x / 6.3x).
+Whole cross_check 256 x 256: sphere 1.19 us/sample (PASS), mug 5.1 and B-spline 5.1 us/sample
+(FAIL; 3.1 and 3.6 without the per-part figures: the Newton projection and the pointwise
+B-spline evaluation with second derivatives dominate). Agreement with OCP 1.5-3e-16 of the size.
 """
 from __future__ import annotations
 
@@ -39,8 +43,8 @@ import time
 import numpy as np
 
 import parasurf as ps
-from parasurf.brep import build
 from parasurf.analytic.surfaces.mug import mug
+from parasurf.brep import build
 from parasurf.kernel import distance as kernel_distance
 from parasurf.kernel import evaluate as OP
 from parasurf.kernel import local as kernel_local
@@ -170,7 +174,7 @@ def _whole(label: str, surface) -> dict:
 def run() -> list[dict]:
     rows: list[dict] = []
     sphere = ps.Sphere(2.0)
-    b = _case("sphere", sphere, rows)
+    _case("sphere", sphere, rows)
     _case("bicubic B-spline", _bspline_surface(), rows, ocp_subset=OCP_SUBSET_BSPLINE, repeats=3)
     _case("mug (B-spline profile revolved)", mug(), rows, ocp_subset=OCP_SUBSET_BSPLINE, repeats=3)
     for label, surface in (("sphere", sphere), ("mug", mug()), ("bicubic B-spline", _bspline_surface())):
