@@ -16,9 +16,11 @@ from parasurf.app import pictures, report_html, report_json
 
 
 def _png(path, colour="#2e86ab"):
-    fig = pictures._figure()
-    fig.patch.set_facecolor(colour)
-    path.write_bytes(pictures._png(fig))
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.new("RGB", (pictures.WIDTH, pictures.HEIGHT), colour).save(buf, format="PNG")
+    path.write_bytes(buf.getvalue())
     return path
 
 
@@ -123,6 +125,27 @@ def test_png_helpers_and_sizes():
         assert pictures.png_size(data) == (320, 240)
     with pytest.raises(ValueError, match="PNG"):
         pictures.png_size(b"GIF89a" + b"\0" * 30)
+
+
+def test_surface_view_is_a_disc_for_a_sphere_and_shows_its_near_side():
+    # A unit sphere seen from anywhere is a disc; the view fits its extent into 0.9 of the 240 pixel
+    # height, so the disc's radius is 108 px and its area pi 108^2. The near hemisphere (towards the
+    # eye at elevation 24, azimuth -58 degrees) gets one normal and the far one another, so the centre
+    # pixel tells which was drawn in front.
+    t, p = np.linspace(0, np.pi, 60), np.linspace(0, 2 * np.pi, 90)
+    tt, pp = np.meshgrid(t, p, indexing="ij")
+    pts = np.stack([np.sin(tt) * np.cos(pp), np.sin(tt) * np.sin(pp), np.cos(tt)], axis=-1)
+    e, a = np.radians(24.0), np.radians(-58.0)
+    eye = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    near = (pts @ eye) > 0
+    normals = np.where(near[..., None], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])
+    px = _colours(pictures.render_surface(pts, normals, (1.0, 0.0, 0.0))).reshape(240, 320, 3)
+    drawn = np.any(px != 255, axis=-1)
+    assert abs(drawn.sum() / (np.pi * 108 ** 2) - 1) < 0.03
+    light = np.array([-0.45, -0.55, 0.70]) / np.linalg.norm([-0.45, -0.55, 0.70])
+    lam = abs(light[2])                                     # the near side's normal is +z
+    assert abs(px[120, 160, 0] - round(255 * min(1.0, 0.35 + 0.65 * lam + 0.08 * lam ** 8))) <= 1
+    assert not np.any(drawn[:5]) and not np.any(drawn[-5:])  # margins stay white
 
 
 def test_picture_argument_checks():

@@ -421,7 +421,7 @@ COVERAGE_COLOURS = ("#2b8a3e", "#e8590c")
 
 
 def _figure(size=(3.2, 2.4)):
-    # as in parasurf.app.pictures: matplotlib's object API on an Agg canvas, never pyplot
+    # the frame plot (lines and a legend): matplotlib's object API on an Agg canvas, never pyplot
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -447,25 +447,15 @@ def render_coverage(us: np.ndarray, vs: np.ndarray, mask: np.ndarray, *, param_n
         Covered samples.
     param_names : (str, str)
     """
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
+    from . import pictures
 
     us, vs, covered = np.asarray(us, float), np.asarray(vs, float), np.asarray(mask, bool)
     if covered.shape != (us.size, vs.size):
         raise ValueError(f"mask: expected shape (len(us), len(vs)) = ({us.size}, {vs.size}), got {covered.shape}")
-    fig = _figure()
-    ax = fig.add_axes((0.15, 0.17, 0.52, 0.68))
-    ax.pcolormesh(us, vs, (~covered).T.astype(float), shading="nearest", vmin=0, vmax=1,
-                  cmap=ListedColormap(list(COVERAGE_COLOURS)))
-    ax.set_xlabel(param_names[0], fontsize=8)
-    ax.set_ylabel(param_names[1], fontsize=8)
-    ax.tick_params(labelsize=6)
     n = covered.size
-    ax.set_title(f"coverage {np.count_nonzero(covered) / n:.1%} ({np.count_nonzero(covered)} of {n})", fontsize=8)
-    handles = [Patch(facecolor=COVERAGE_COLOURS[0], label="carried"), Patch(facecolor=COVERAGE_COLOURS[1],
-                                                                            label="not carried")]
-    fig.legend(handles=handles, loc="center left", bbox_to_anchor=(0.69, 0.52), fontsize=7, frameon=False)
-    return _png(fig)
+    title = f"coverage {np.count_nonzero(covered) / n:.1%} ({np.count_nonzero(covered)} of {n})"
+    return pictures.render_classes(us, vs, (~covered).astype(int), list(COVERAGE_COLOURS), ["carried", "not carried"],
+                                   title, param_names=param_names)
 
 
 #: sweep options the frame plot's legend leaves out at these values (the libraries' defaults)

@@ -831,7 +831,10 @@ def run(paths, outdir=None, *, formats=("step", "stl"), unit: str = "mm", progre
     jobs = _jobs(jobs)
     if not paths:
         raise UserError("no part scripts given")
-    pairs = collect(paths)
+    # a run that will process its parts here (one job, or presumably one part) imports the kernel
+    # while the scripts load in their child process
+    here = scheduler is None and (jobs == 1 or len(paths) == 1)
+    pairs = collect(paths, meanwhile="parasurf.brep.build" if here else None)
     if min_coverage is not None and not against:
         raise UserError("--min-coverage: only with --against (the share of the samples the user's B-rep carries)")
     files = match_files(against, [part for _, part in pairs], min_coverage) if against else None

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime
+import importlib.metadata
 import json
 import os
 import platform
@@ -33,13 +34,16 @@ def _rel(path, root: Path | None) -> str | None:
     return Path(os.path.relpath(Path(path).resolve(), root.resolve())).as_posix()
 
 
+#: the report's versions: module name -> distribution (read from the installed metadata, so that
+#: saying build123d's version does not import it: 1.8 s of a one-part build)
+_DISTRIBUTIONS = (("parasurf", "parasurf"), ("numpy", "numpy"), ("build123d", "build123d"), ("OCP", "cadquery-ocp"))
+
+
 def _versions() -> dict:
     out = {"python": platform.python_version()}
-    for mod, attr in (("parasurf", "__version__"), ("numpy", "__version__"), ("build123d", "__version__"),
-                      ("OCP", "__version__")):
+    for mod, dist in _DISTRIBUTIONS:
         with contextlib.suppress(Exception):
-            m = __import__(mod)
-            out[mod] = str(getattr(m, attr))
+            out[mod] = importlib.metadata.version(dist)
     return out
 
 

@@ -12,6 +12,7 @@ or with exit status 0. The child costs one interpreter start and ``import parasu
 from __future__ import annotations
 
 import contextlib
+import importlib
 import json
 import os
 import queue
@@ -342,11 +343,29 @@ def load_parts(path, *, time_limit: float = SCRIPT_TIME_LIMIT) -> list[Part]:
     return _load_here(path)
 
 
-def collect(paths, *, time_limit: float = SCRIPT_TIME_LIMIT) -> list[tuple[Path, Part]]:
+def collect(paths, *, time_limit: float = SCRIPT_TIME_LIMIT, meanwhile: str | None = None) -> list[tuple[Path, Part]]:
     """Load every part script in ``paths``; (script, part) pairs with names unique ignoring case over all.
 
     The scripts are loaded in one child process first (:func:`probe`), then here, so that a
     part is collected only from a script that loads safely, before any kernel call.
+
+    ``meanwhile`` names a module this process imports in a thread while the child loads the
+    scripts (the kernel: most of a one-part build's start), joined before the scripts are
+    loaded here, so that no two imports run side by side with a user's script.
     """
-    probe(paths, time_limit)
+    helper = None
+    if meanwhile is not None:
+        helper = threading.Thread(target=_quiet_import, args=(meanwhile,), name="parasurf-prefetch", daemon=True)
+        helper.start()
+    try:
+        probe(paths, time_limit)
+    finally:
+        if helper is not None:
+            helper.join()
     return _collect_here(paths)
+
+
+def _quiet_import(name: str) -> None:
+    """Import ``name``; a failure is left for the real import to report."""
+    with contextlib.suppress(Exception):
+        importlib.import_module(name)

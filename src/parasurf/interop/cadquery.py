@@ -8,7 +8,6 @@ CadQuery's exporters. The other way needs nothing: ``cross_check(surface, shape=
 """
 from __future__ import annotations
 
-import cadquery
 from OCP.BRep import BRep_Builder
 from OCP.TopoDS import TopoDS_Shell
 
@@ -48,6 +47,8 @@ def to_cadquery(surface, **build_options):
     >>> type(to_cadquery(ps.Sphere(1.0))).__name__
     'Solid'
     """
+    import cadquery   # here, not at import: a build that never asks for CadQuery shapes skips its 0.9 s
+
     shape = build(surface, **build_options).topods
     solids = topo.solids(shape)
     if len(solids) == 1:
