@@ -47,7 +47,7 @@ def to_cadquery(surface, **build_options):
     >>> type(to_cadquery(ps.Sphere(1.0))).__name__
     'Solid'
     """
-    import cadquery   # here, not at import: a build that never asks for CadQuery shapes skips its 0.9 s
+    import cadquery  # here, not at import: a build that never asks for CadQuery shapes skips its 0.9 s
 
     shape = build(surface, **build_options).topods
     solids = topo.solids(shape)
