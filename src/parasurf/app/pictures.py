@@ -314,7 +314,7 @@ def render_deviation(us: np.ndarray, vs: np.ndarray, distances: np.ndarray, *,
         y = height(bound)
         draw.line((left - 3, y, left + 12, y), fill=(209, 73, 91), width=2)
     _text(draw, (left + 5, bottom + 14), f"({unit})", 8, _MUTED, anchor="ma")
-    over = bool(bound) and worst > bound
+    over = bound is not None and bound > 0 and worst > bound
     title = f"deviation, max {worst:.2e} {unit}"
     if bound:
         title += f"\n(bound {bound:.1e}{', over it' if over else ''})"
