@@ -286,6 +286,42 @@ def test_bulk_evaluator_matches_kernel_d2():
                 assert np.linalg.norm(ours[m][k] - ref[m]) <= 1e-11 * scale * 10, (name, m)
 
 
+def test_face_boxes_enclose_their_faces():
+    """Every face's box (its geometry's own where it has one: poles, a turned sector, a torus's
+    radii) holds a dense grid of the face's points, on faces in tilted frames and on part turns."""
+    from OCP.BRep import BRep_Tool
+
+    from parasurf.analytic.surfaces.mug import mug
+
+    faces = dict(_faces_for_evaluator_test())
+    for i, f in enumerate(evaluate.faces_of(build(mug(), solid=True).topods)):
+        faces[f"mug{i}"] = f
+    # a profile off the axis's half planes (the whole turn's box) and one in a half plane through a
+    # tilted axis (the turned sector's box), each over part turns
+    arr = TColgp_Array1OfPnt(1, 6)
+    for i in range(6):
+        arr.SetValue(i + 1, gp_Pnt(1.0 + i, 0.3 * i, 3.0 + math.sin(i) + 0.2 * i))
+    planar = Geom_SurfaceOfRevolution(GeomAPI_PointsToBSpline(arr).Curve(),
+                                      gp_Ax1(gp_Pnt(1.0, 0.0, 0.0), gp_Dir(1.0, 0.3, 0.2)))
+    twisted = BRep_Tool.Surface_s(faces["rev_bspline"])
+    turns = {"part_turn": (0.3, 2.0), "past_the_seam": (5.0, 7.1), "narrow": (1.2, 1.25), "across": (-2.5, 2.5)}
+    for name, (lo, hi) in turns.items():
+        faces[f"twisted_{name}"] = BRepBuilderAPI_MakeFace(twisted, lo, hi, 0.1, 4.9, 1e-7).Face()
+        faces[f"planar_{name}"] = BRepBuilderAPI_MakeFace(planar, lo, hi, 0.0, 1.0, 1e-7).Face()
+    own = 0
+    for name, f in faces.items():
+        fg = evaluate.face_geometry(f)
+        if fg.kind in ("plane", "cylinder", "cone", "sphere") and not evaluate.is_untrimmed(fg):
+            continue    # OCCT's box of the trimmed face: the UV rectangle's corners lie outside it
+        own += fg.kind in ("bspline", "bezier", "revolution", "torus", "extrusion")
+        umin, umax, vmin, vmax = fg.bounds
+        U, V = np.meshgrid(np.linspace(umin, umax, 161), np.linspace(vmin, vmax, 161), indexing="ij")
+        points = fg.evaluate(U.ravel(), V.ravel(), 0)[0]
+        scale = float(np.linalg.norm(fg.box[1] - fg.box[0]))
+        assert np.all(points >= fg.box[0] - 1e-12 * scale) and np.all(points <= fg.box[1] + 1e-12 * scale), name
+    assert own >= 12   # two tori, the paraboloids and hyperboloid, the NURBS, the mug, the turns
+
+
 def test_bulk_projection_finds_kernel_foot_points():
     from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
     rng = np.random.default_rng(2)

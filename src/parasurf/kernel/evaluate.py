@@ -213,6 +213,8 @@ class _CurveEval:
 
     evaluate: Callable
     knots: tuple[float, ...] = ()
+    #: the control points (K, 3) of a spline curve (it lies in their convex hull), else None
+    poles: np.ndarray | None = None
 
 
 def _line(ad) -> _CurveEval:
@@ -269,7 +271,7 @@ def _hyperbola(ad) -> _CurveEval:
 
 def _spline_curve(curve) -> _CurveEval:
     ev = _BSplineCurveEval(curve)
-    return _CurveEval(ev, tuple(ev.knots))
+    return _CurveEval(ev, tuple(ev.knots), ev.poles)
 
 
 _CURVES: dict = {
@@ -310,7 +312,10 @@ class FaceGeom:
     periodic : (bool, bool)
         Whether U / V are periodic on the underlying surface (with ``periods``).
     box : (2, 3) float
-        Axis-aligned bounding box (``BRepBndLib.AddOptimal`` on the geometry).
+        An axis-aligned box enclosing the face: its geometry's own where that needs no search (the
+        poles of a B-spline or Bezier surface; the cylinder a revolved spline's poles sweep; a
+        torus's radii), else ``BRepBndLib.AddOptimal``'s; widened by the face's tolerance. Only
+        used to skip faces and to centre and bound sums, so it need not be tight.
     evaluate : callable or None
         (U, V, nder) -> [S, S_U, S_V, S_UU, S_UV, S_VV] (first 1, 3 or 6 entries), each (N, 3).
     foot : callable or None
@@ -366,6 +371,10 @@ class _Reading:
     foot: Callable | None = None
     breaks: tuple[list, list] = ([], [])
     grid: Callable | None = None
+    #: the face's UV bounds (4,) -> an axis-aligned box (2, 3) enclosing the geometry over them,
+    #: found without a search (poles, radii); None: ``BRepBndLib.AddOptimal``'s (70 ms on a
+    #: revolved B-spline face)
+    box: Callable | None = None
 
 
 def _frame(pos):
@@ -530,7 +539,9 @@ def _torus(ad, surf) -> _Reading:
     def foot(P):
         a, b, h = _local_coords(P, o, x, y, z)
         return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b) - R)
-    return _Reading(ev, foot)
+    # the whole torus: the tube's circle of radius R about the axis z, widened by r
+    reach = R * np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0)) + r
+    return _Reading(ev, foot, box=lambda bounds: np.array([o - reach, o + reach]))
 
 
 def _unwrap(surf):
@@ -613,7 +624,9 @@ def _revolution(ad, surf) -> _Reading:
                         _rotated_grid(F, comps[2], cu, su)]
             return [x.reshape(-1, 3) for x in out]
         return rows
-    return _Reading(ev, breaks=([], list(curve.knots)), grid=grid)
+    poles = curve.poles
+    box = None if poles is None else (lambda bounds: _turned_box(A, F, poles, bounds[0], bounds[1]))
+    return _Reading(ev, breaks=([], list(curve.knots)), grid=grid, box=box)
 
 
 def _rotated_grid(F: np.ndarray, comps: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
@@ -650,17 +663,73 @@ def _extrusion(ad, surf) -> _Reading:
                    np.zeros(shape)]
             return [x.reshape(-1, 3) for x in _first(out, nder)]
         return rows
-    return _Reading(ev, breaks=(list(curve.knots), []), grid=grid)
+    poles = curve.poles
+
+    def box(bounds):   # the poles' box swept along D over the face's V range
+        ends = np.array([_pole_box(poles) + bounds[2] * D, _pole_box(poles) + bounds[3] * D])
+        return np.array([ends[:, 0].min(axis=0), ends[:, 1].max(axis=0)])
+    return _Reading(ev, breaks=(list(curve.knots), []), grid=grid, box=None if poles is None else box)
+
+
+def _pole_box(poles: np.ndarray) -> np.ndarray:
+    """The box of control points: a (rational, positive-weight) spline lies in their convex hull."""
+    flat = poles.reshape(-1, 3)
+    return np.array([flat.min(axis=0), flat.max(axis=0)])
 
 
 def _bspline(ad, surf) -> _Reading:
     ev = _BSplineSurfaceEval(ad.BSpline())
-    return _Reading(ev, breaks=ev.breaks, grid=ev.grid)
+    return _Reading(ev, breaks=ev.breaks, grid=ev.grid, box=lambda bounds: _pole_box(ev.poles))
 
 
 def _bezier(ad, surf) -> _Reading:
     ev = _BSplineSurfaceEval(ad.Bezier(), bezier=True)
-    return _Reading(ev, breaks=ev.breaks, grid=ev.grid)
+    return _Reading(ev, breaks=ev.breaks, grid=ev.grid, box=lambda bounds: _pole_box(ev.poles))
+
+
+def _arc_range(c: np.ndarray, s: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Least and largest of c cos t + s sin t (per component) over t in [lo, hi]."""
+    if hi - lo >= 2.0 * np.pi - 1e-12:
+        m = np.hypot(c, s)
+        return -m, m
+    phase = np.arctan2(s, c)           # c cos t + s sin t = m cos(t - phase)
+    ts = [np.full(c.shape, lo), np.full(c.shape, hi)]
+    for shift in (0.0, np.pi):         # the extremes t = phase (+ pi) + 2 pi k inside the range
+        t = phase + shift
+        t = t + 2.0 * np.pi * np.ceil((lo - t) / (2.0 * np.pi))
+        ts.append(np.where(t <= hi, t, lo))
+    values = np.array([c * np.cos(t) + s * np.sin(t) for t in ts])
+    return values.min(axis=0), values.max(axis=0)
+
+
+def _turned_box(A: np.ndarray, F: np.ndarray, points: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """A box enclosing the convex hull of ``points`` (K, 3) turned by U in [lo, hi] about the axis
+    through A along F[0] (frame F: axis, e1, e2).
+
+    A convex combination is no farther from the axis than the farthest point, and lies in the
+    points' axial range. When every point's radial part has one direction (a profile in a half
+    plane through the axis, the usual case) so has the combination's, and the box is that of the
+    turned sector; otherwise of the whole turn.
+    """
+    w = points - A
+    axial = _dot3(w, F[0])
+    radial = w - axial[:, None] * F[0]
+    lengths = np.linalg.norm(radial, axis=-1)
+    radius = float(np.max(lengths))
+    start = 0.0
+    if radius > 0.0:
+        unit = radial[int(np.argmax(lengths))] / radius
+        if np.all(np.linalg.norm(radial - lengths[:, None] * unit, axis=-1) <= 1e-12 * radius):
+            start = float(np.arctan2(unit @ F[2], unit @ F[1]))
+        else:
+            lo, hi = 0.0, 2.0 * np.pi
+    # the radial direction at angle t is cos(start + t) e1 + sin(start + t) e2; per component k,
+    # cos t (cos start e1_k + sin start e2_k) + sin t (cos start e2_k - sin start e1_k)
+    cs, sn = np.cos(start), np.sin(start)
+    least, largest = _arc_range(cs * F[1] + sn * F[2], cs * F[2] - sn * F[1], lo, hi)
+    ends = A + np.array([axial.min(), axial.max()])[:, None] * F[0]
+    return np.array([ends.min(axis=0) + radius * np.minimum(least, 0.0),
+                     ends.max(axis=0) + radius * np.maximum(largest, 0.0)])
 
 
 #: surface type -> (kind name, reader)
@@ -693,18 +762,28 @@ def _read_face(face) -> FaceGeom:
     bounds = np.array(BRepTools.UVBounds_s(face), dtype=float)
     periodic = (bool(surf.IsUPeriodic()), bool(surf.IsVPeriodic()))
     periods = (surf.UPeriod() if periodic[0] else 0.0, surf.VPeriod() if periodic[1] else 0.0)
-    box = topo.bbox(face)
-    if box is None:  # no finite box: never skip the face on its box
-        box = np.array([[-np.inf] * 3, [np.inf] * 3])
+    reading = None
+    if reader is not None:
+        try:
+            reading = reader(ad, surf)
+        except Exception:  # noqa: BLE001 - unsupported geometry falls back to the kernel's projection
+            reading = None
+    own = None if reading is None or reading.box is None else reading.box(bounds)
+    if own is not None and np.all(np.isfinite(own)):
+        # the geometry's own enclosing box, widened by the face's tolerance as OCCT's boxes are
+        box = own + np.array([[-1.0], [1.0]]) * (BRep_Tool.Tolerance_s(face) + 1e-12 * _diagonal(own))
+    else:
+        box = topo.bbox(face)
+        if box is None:  # no finite box: never skip the face on its box
+            box = np.array([[-np.inf] * 3, [np.inf] * 3])
     fg = FaceGeom(face, surf, kind, bounds, periodic, periods, box)
-    if reader is None:
-        return fg
-    try:
-        reading = reader(ad, surf)
-    except Exception:  # noqa: BLE001 - unsupported geometry falls back to the kernel's projection
-        return fg
-    fg.evaluate, fg.foot, fg.breaks, fg.grid = reading.evaluate, reading.foot, reading.breaks, reading.grid
+    if reading is not None:
+        fg.evaluate, fg.foot, fg.breaks, fg.grid = reading.evaluate, reading.foot, reading.breaks, reading.grid
     return fg
+
+
+def _diagonal(box: np.ndarray) -> float:
+    return float(np.linalg.norm(box[1] - box[0]))
 
 
 # ---------------------------------------------------------------------------
