@@ -136,8 +136,8 @@ def test_the_command_line_switches_operations(tmp_path, capsys):
     script.write_text("import parasurf as ps\n"
                       "PARTS = [ps.Part('cyl', ps.Revolution(ps.Polyline([[0, 0, 0], [0, 1.5, 0], [4, 1.5, 0], "
                       "[4, 0, 0]])), description='solid cylinder', equations=('6-1',), samples=(8, 8))]\n")
-    runs = {("check",): None, ("check", "--operations"): 2, ("build", "--no-pictures"): 2,
-            ("build", "--no-operations", "--no-pictures"): None}
+    runs = {("check",): None, ("check", "--operations"): 2, ("build", "--no-pictures"): None,
+            ("build", "--operations", "--no-pictures"): 2, ("build", "--no-operations", "--no-pictures"): None}
     for argv, expected in runs.items():
         extra = ["-o", str(tmp_path / "out"), "--format", "step"] if argv[0] == "build" else []
         code = cli.main([argv[0], str(script), *argv[1:], *extra, "--json"])

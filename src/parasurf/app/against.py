@@ -153,12 +153,17 @@ def add_operations_argument(parser) -> None:
     """``--operations`` / ``--no-operations`` on a command's parser."""
     parser.add_argument("--operations", action=argparse.BooleanOptionalAction, default=None,
                         help="also check the build123d and CadQuery operations of every revolution, sweep "
-                             "and ruled part (default: on for build and gallery, off for check)")
+                             "and ruled part (default: on for gallery, off for build and check)")
 
 
 def operations_wanted(command: str, flag: bool | None) -> bool:
-    """Whether a run checks the library operations: ``flag``, by default on but for ``check``."""
-    return command != "check" if flag is None else bool(flag)
+    """Whether a run checks the library operations: ``flag``, by default only for ``gallery``.
+
+    ``build`` makes a part's files: the operations comparison imports build123d and CadQuery and
+    revolves or sweeps the part twice more (3 s and 280 MB on the mug, twice the rest of the
+    build), so it is asked for there with ``--operations``; the gallery shows it for every part.
+    """
+    return command == "gallery" if flag is None else bool(flag)
 
 
 def attach(part, files: AgainstFiles | None):

@@ -6,7 +6,7 @@
 
 each with ``--jobs N`` (worker processes, default one per core) or ``--scheduler ADDRESS`` (a Dask
 cluster), and ``--operations/--no-operations`` (the build123d and CadQuery operations beside
-parasurf's build; on for build and gallery, off for check).
+parasurf's build; on for gallery, off for build and check).
 
 Exit status: 0 when every part passed or was flagged with its expected reason, 1 when a
 check failed, 2 for a usage or user error (bad option, missing file, a script that raises,
