@@ -13,6 +13,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .._blas import pinned
 from ..tolerances import DEFAULT_TOLERANCES, Tolerances
 from . import _validate as V
 from ._types import FloatArray
@@ -61,6 +62,7 @@ class Curve:
     def domain(self) -> tuple[float, float]:
         raise NotImplementedError
 
+    @pinned  # BLAS on one thread whatever the caller's setting (parasurf._blas)
     def evaluate(self, t: Any) -> FloatArray:
         """Points P(t), shape ``t.shape + (3,)``; ``t`` outside ``domain`` raises ``ValueError``."""
         return self._evaluate(self._param(t))
@@ -68,6 +70,7 @@ class Curve:
     def __call__(self, t: Any) -> FloatArray:
         return self.evaluate(t)
 
+    @pinned
     def derivative(self, t: Any, n: int = 1) -> FloatArray:
         """Exact n-th derivative d^n P / dt^n, shape ``t.shape + (3,)``."""
         n = V.integer("n", n, minimum=1)
@@ -169,6 +172,7 @@ class Surface:
         raise NotImplementedError
 
     # -- public API ------------------------------------------------------
+    @pinned
     def evaluate(self, u: Any, v: Any) -> FloatArray:
         """Points Q(u, v); ``u`` and ``v`` broadcast like numpy; shape ``broadcast + (3,)``."""
         u, v = self._params(u, v)
@@ -177,16 +181,19 @@ class Surface:
     def __call__(self, u: Any, v: Any) -> FloatArray:
         return self.evaluate(u, v)
 
+    @pinned
     def grid(self, us: Any, vs: Any) -> FloatArray:
         """Points on the tensor grid ``us x vs``: shape ``(len(us), len(vs), 3)``."""
         us, vs = self._grid_params(us, vs)
         return self._grid(us, vs)
 
+    @pinned
     def derivatives(self, u: Any, v: Any) -> Derivatives:
         """Exact Q_u, Q_v, Q_uu, Q_uv, Q_vv at broadcast (u, v)."""
         u, v = self._params(u, v)
         return self._derivatives(u, v)
 
+    @pinned
     def grid_derivatives(self, us: Any, vs: Any) -> Derivatives:
         """Exact derivatives on the tensor grid ``us x vs``, each ``(len(us), len(vs), 3)``."""
         us, vs = self._grid_params(us, vs)

@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from .._blas import pinned
 from ..analytic import _validate
 from ..analytic.base import Surface
 from ..kernel import distance as kernel_distance
@@ -128,6 +129,7 @@ def _report(samples: Samples, limits: Bounds, feet: Feet, normals: NormalCompari
         us=samples.us, vs=samples.vs, distances=d.reshape(samples.shape).copy())
 
 
+@pinned
 def cross_check(surface: Surface, shape=None, samples=(64, 64), tolerance=None, *, solid=None,
                 thickness: float | None = None, side: str = "outside", faces=None, min_coverage=None,
                 self_intersection_timeout: float = SELF_INTERSECTION_TIMEOUT,
@@ -236,6 +238,7 @@ def _checked(surface, target, made, grid, tolerance, timeout, faces, min_coverag
     return report
 
 
+@pinned
 def independent_distances(surface: Surface, shape, grid=(16, 16), offset: float = 0.0):
     """Distances of the analytic points on a uniform ``grid`` to the shape's faces, by OpenCascade alone.
 
