@@ -544,3 +544,45 @@ def test_thickened_part_reports_the_solids_figures_and_every_stage_time(tmp_path
     assert {"book", "build", "check", "check_projection", "check_measures", "independent", "export_step",
             "export_stl", "export", "surface_types", "total"} <= set(rec.timings)
     assert all(isinstance(v, float) and v >= 0 for v in rec.timings.values())
+
+
+# ---------------------------------------------------------------------------
+# the STL written while the STEP file's re-read child reads (kernel.isolated_read.meanwhile)
+# ---------------------------------------------------------------------------
+def _cylinder_part():
+    return ps.Part(name="can", surface=ps.Cylinder(3.0, 5.0), solid=True, samples=(12, 12))
+
+
+def test_stl_is_written_while_the_step_file_is_read_back(tmp_path, monkeypatch):
+    from parasurf.kernel import isolated_read
+
+    seen = []
+    take = isolated_read._take_meanwhile
+
+    def recording():
+        work = take()
+        seen.append((work is not None, sorted(p.name for p in tmp_path.iterdir() if p.suffix in (".stl", ".step"))))
+        return work
+    monkeypatch.setattr(isolated_read, "_take_meanwhile", recording)
+    rec = pipeline.process_part(_cylinder_part(), tmp_path, formats=("step", "stl"), pictures=False)
+    assert rec.status == "passed", rec.reason
+    # the first read back had work to do, and neither file was there yet (both appear after it)
+    assert seen[0] == (True, [])
+    assert sorted(rec.files) == ["step", "stl"] and (tmp_path / "can.stl").is_file() and (tmp_path / "can.step").is_file()
+    assert rec.exports["stl"]["triangles"] > 0 and rec.exports["step"]["verified"]
+    assert 0 < rec.timings["export_step"] < rec.timings["export"]
+
+
+def test_a_step_file_that_fails_its_check_leaves_no_stl(tmp_path, monkeypatch):
+    from parasurf.io import step
+    from parasurf.kernel import isolated_read
+
+    def unreadable(tmp):
+        work = isolated_read._take_meanwhile()
+        if work is not None:
+            work()              # the STL is written, as it would be while the child reads
+        raise KernelError("STEPControl_Reader", "the file does not read")
+    monkeypatch.setattr(step, "_reread_step", unreadable)
+    rec = pipeline.process_part(_cylinder_part(), tmp_path, formats=("step", "stl"), pictures=False)
+    assert rec.status == "failed" and "export step" in rec.reason
+    assert rec.files == {} and not list(tmp_path.glob("can.*"))

@@ -366,22 +366,54 @@ def _file_name(name: str, fmt: str) -> str:
 
 
 def _write_exports(work: _Work, outdir: Path, formats: tuple[str, ...], unit: str) -> None:
-    """Export in each format until one fails (the failure becomes a problem of the part)."""
+    """Export in each format until one fails (the failure becomes a problem of the part).
+
+    The formats after STEP are written while the STEP file's re-read child works
+    (:func:`parasurf.kernel.isolated_read.meanwhile`), so their time is not added to its wait;
+    what they wrote counts only if the STEP file verified (a part whose export fails keeps no file).
+    """
+    from ..kernel import isolated_read
+
     record = work.record
     started = time.perf_counter()
     checked = _checked(work.built, work.report)
-    for fmt in formats:
+    early: dict[str, tuple] = {}
+
+    def write(fmt: str) -> tuple:
         path = outdir / _file_name(work.part.name, fmt)
         begun = time.perf_counter()
         try:
-            written = _export(fmt, work.part, checked, path, unit)
+            return path, _export(fmt, work.part, checked, path, unit), None
         except (KeyboardInterrupt, atomic.NoSpace):
             raise  # a full disk is the folder's, not the part's: the run stops (exit 2, the OS's words)
         except Exception as exc:  # noqa: BLE001
-            record.problems.append(f"export {fmt}: {one_line(exc)}")
-            break
+            return path, None, exc
         finally:
             record.timings[f"export_{fmt}"] = time.perf_counter() - begun
+
+    def meanwhile() -> None:
+        for fmt in formats[1:]:
+            early[fmt] = write(fmt)
+            if early[fmt][2] is not None:
+                break
+    for fmt in formats:
+        if fmt in early:
+            outcome = early[fmt]
+        elif fmt == "step" and len(formats) > 1:
+            with isolated_read.meanwhile(meanwhile):
+                outcome = write(fmt)
+            # the STEP export's own time, without the formats written while it waited
+            record.timings["export_step"] -= sum(record.timings.get(f"export_{f}", 0.0) for f in early)
+        else:
+            outcome = write(fmt)
+        path, written, exc = outcome
+        if exc is not None:
+            record.problems.append(f"export {fmt}: {one_line(exc)}")
+            for later, (other, _, _) in early.items():   # written while a STEP file that failed was read
+                if later not in record.files:
+                    with contextlib.suppress(FileNotFoundError):
+                        other.unlink()
+            break
         record.files[fmt] = str(path)
         if written is not None:
             record.exports[fmt] = _export_summary(written.to_dict())

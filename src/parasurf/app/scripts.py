@@ -272,7 +272,7 @@ def _verdict(child: subprocess.Popen, events: queue.Queue, paths: list[Path], ti
         ready = True
 
 
-def probe(paths, time_limit: float = SCRIPT_TIME_LIMIT) -> bool:
+def probe(paths, time_limit: float = SCRIPT_TIME_LIMIT, *, meanwhile: str | None = None) -> bool:
     """Load the part scripts in a child process first, with ``time_limit`` seconds per script.
 
     Parameters
@@ -281,6 +281,11 @@ def probe(paths, time_limit: float = SCRIPT_TIME_LIMIT) -> bool:
         The part scripts, in order (as for :func:`collect`).
     time_limit : float
         Seconds each script may take to load (module body and ``parts()``).
+    meanwhile : str, optional
+        A module to import in a thread of this process while the child works, started once the
+        child is (an import holds the interpreter lock while it loads a library: started first, it
+        would hold up the child's start) and joined before this returns, so that no import runs
+        beside the scripts loaded here afterwards.
 
     Returns
     -------
@@ -304,6 +309,10 @@ def probe(paths, time_limit: float = SCRIPT_TIME_LIMIT) -> bool:
         return False
     events: queue.Queue = queue.Queue()
     threading.Thread(target=_events, args=(child.stdout, events), daemon=True).start()
+    helper = None
+    if meanwhile is not None:
+        helper = threading.Thread(target=_quiet_import, args=(meanwhile,), name="parasurf-prefetch", daemon=True)
+        helper.start()
     try:
         loaded = _verdict(child, events, paths, time_limit)
         with contextlib.suppress(subprocess.TimeoutExpired):
@@ -313,6 +322,8 @@ def probe(paths, time_limit: float = SCRIPT_TIME_LIMIT) -> bool:
             _stop(child)
         if child.stdout is not None:
             child.stdout.close()
+        if helper is not None:
+            helper.join()
     return loaded
 
 
@@ -349,19 +360,10 @@ def collect(paths, *, time_limit: float = SCRIPT_TIME_LIMIT, meanwhile: str | No
     The scripts are loaded in one child process first (:func:`probe`), then here, so that a
     part is collected only from a script that loads safely, before any kernel call.
 
-    ``meanwhile`` names a module this process imports in a thread while the child loads the
-    scripts (the kernel: most of a one-part build's start), joined before the scripts are
-    loaded here, so that no two imports run side by side with a user's script.
+    ``meanwhile`` names a module this process imports while the child loads the scripts (the
+    kernel: most of a one-part build's start); see :func:`probe`.
     """
-    helper = None
-    if meanwhile is not None:
-        helper = threading.Thread(target=_quiet_import, args=(meanwhile,), name="parasurf-prefetch", daemon=True)
-        helper.start()
-    try:
-        probe(paths, time_limit)
-    finally:
-        if helper is not None:
-            helper.join()
+    probe(paths, time_limit, meanwhile=meanwhile)
     return _collect_here(paths)
 
 

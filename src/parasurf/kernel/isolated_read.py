@@ -21,6 +21,7 @@ Where the platform cannot fork, the file is read in-process after the text check
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import faulthandler
 import multiprocessing
@@ -31,6 +32,9 @@ import resource
 import shutil
 import signal
 import tempfile
+import threading
+import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -43,7 +47,7 @@ from ..errors import KernelError
 if TYPE_CHECKING:
     from .exchange import ReadEntry
 
-__all__ = ["read_step_isolated", "check_step_text", "READ_TIMEOUT", "READ_MEMORY_MB", "TEMP_PREFIX"]
+__all__ = ["read_step_isolated", "check_step_text", "meanwhile", "READ_TIMEOUT", "READ_MEMORY_MB", "TEMP_PREFIX"]
 
 #: seconds the child may take to read a file (the largest gallery files read in a few seconds)
 READ_TIMEOUT = 120.0
@@ -278,8 +282,37 @@ def _rebuilt(path: str, folder: Path, exitcode: int | None, timeout: float, memo
     return entries
 
 
+#: work handed to the next read's parent while its child reads (:func:`meanwhile`), per thread
+_waiting = threading.local()
+
+
+@contextlib.contextmanager
+def meanwhile(work: Callable[[], None]) -> Iterator[None]:
+    """Inside the block, the next isolated read runs ``work()`` in this process while its child reads.
+
+    The parent of a read otherwise only waits (0.3-0.5 s for a small part's STEP file, its
+    accurate measures included): the pipeline writes the part's STL there. ``work`` runs at most
+    once, after the child has started and before the wait, which keeps its time limit counted
+    from the child's start; whether it ran is for ``work`` to record. An exception from ``work``
+    stops the read (the child is killed) and propagates: ``work`` catches what it means to report.
+    """
+    before = getattr(_waiting, "work", None)
+    _waiting.work = work
+    try:
+        yield
+    finally:
+        _waiting.work = before
+
+
+def _take_meanwhile() -> Callable[[], None] | None:
+    work = getattr(_waiting, "work", None)
+    _waiting.work = None
+    return work
+
+
 def _run_child(context, path: str, folder: Path, timeout: float, memory_mb: int) -> int | None:
-    """Fork the reader, wait up to ``timeout`` s; its exit code, or None when it was killed on time-out."""
+    """Fork the reader, wait up to ``timeout`` s from its start (doing the :func:`meanwhile` work
+    first); its exit code, or None when it was killed on time-out."""
     from .exchange import _LOCK  # held across the fork: the child's copy is then in a known state
 
     with _LOCK:
@@ -290,9 +323,13 @@ def _run_child(context, path: str, folder: Path, timeout: float, memory_mb: int)
             process.start()
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+    started = time.monotonic()
     try:
-        process.join(timeout)
-    except BaseException:  # the parent interrupted (SIGTERM, Ctrl-C): the reader goes with it
+        work = _take_meanwhile()
+        if work is not None:
+            work()
+        process.join(max(0.0, timeout - (time.monotonic() - started)))
+    except BaseException:  # the parent interrupted (SIGTERM, Ctrl-C) or the work raised: the reader goes with it
         process.kill()
         process.join(_REAP_SECONDS)
         raise
