@@ -34,8 +34,10 @@ PARTS = [ps.Part("a", ps.Sphere(1.0)), ps.Part("b", ps.Revolution(ps.Line([0, 1,
 
 #: (signal, stage of the pause at which it is sent)
 STAGED = [(sig, stage) for stage in ("locked", "written", "checked") for sig in (signal.SIGKILL, signal.SIGTERM)]
-#: (signal, seconds after the start)
-TIMED = [(sig, delay) for delay in (0.5, 1.0, 2.0, 4.0) for sig in (signal.SIGKILL, signal.SIGTERM)]
+#: (signal, share of an unkilled run's duration after which it is sent): spread over the run
+#: whatever its speed (fixed delays of up to 4 s outlived a run of 2.5 s, and a kill sent as the
+#: run ends races its exit)
+TIMED = [(sig, share) for share in (0.15, 0.35, 0.6, 0.8) for sig in (signal.SIGKILL, signal.SIGTERM)]
 
 
 def _start(script: Path, out: Path, pause: str | None) -> subprocess.Popen:
@@ -144,9 +146,14 @@ def test_killed_builds_leave_no_partial_file(tmp_path):
         kills += 1
         _signal_outcome(sig, code, err)
         left_after_kills += _check_folder(out)
-    for sig, delay in TIMED:
+    began = time.monotonic()
+    reference = _start(script, out, None)
+    _, err = reference.communicate(timeout=600)
+    assert reference.returncode == 0, err
+    duration = time.monotonic() - began
+    for sig, share in TIMED:
         proc = _start(script, out, None)
-        time.sleep(delay)
+        time.sleep(share * duration)
         if proc.poll() is not None:   # finished before the kill: nothing to kill
             proc.communicate()
             continue
