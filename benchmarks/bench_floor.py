@@ -10,9 +10,10 @@ formula, no pictures, no report: those are what parasurf adds, and the ratio say
 - one part: ``parasurf build`` of a one-part script holding the Fig. 6-10 mug (a solid of
   revolution of the 25-pole cubic B-spline profile) against a floor process that builds the same
   solid by ``BRepPrimAPI_MakeRevol`` of the same B-spline edge. Target (issue 11): <= 2x the
-  floor, for ``--no-operations`` (the same files from the same formula); the default ``build``
-  also checks the build123d and CadQuery revolve operations of the part (both libraries imported,
-  the part revolved twice more), reported beside it without a target.
+  floor for the default ``build`` (the same files from the same formula, plus parasurf's check,
+  pictures and report); ``build --operations`` also checks the build123d and CadQuery revolve
+  operations of the part (both libraries imported, the part revolved twice more), reported beside
+  it without a target.
 - gallery: ``parasurf gallery`` (every core) against one floor process per part, each starting
   from the STEP file that gallery wrote (reading it stands in for the construction, which for a
   fitted part is more than raw OCP can do), summed and divided by the cores. Target <= 1.5x.
@@ -170,8 +171,8 @@ def _one_part(folder: Path, floor: Path) -> list[dict]:
     rows = [{"bench": "floor", "case": "one part: the mug, STEP + STL", "library": "raw OCP floor process",
              "seconds": floor_s, "note": "import OCP, revolve, BRepCheck, BOP check, STEP write + read, mesh, STL "
                                          "(best of 3)"}]
-    for label, extra, target in (("parasurf build --no-operations", ["--no-operations"], True),
-                                 ("parasurf build (default: + build123d/CadQuery operations)", [], False)):
+    for label, extra, target in (("parasurf build", [], True),
+                                 ("parasurf build --operations (+ build123d/CadQuery revolves)", ["--operations"], False)):
         seconds = min(_parasurf(["build", str(script), "-o", str(folder / "build"), "--jobs", "1", *extra])[0]
                       for _ in range(2))
         ratio = seconds / floor_s

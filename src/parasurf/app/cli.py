@@ -244,5 +244,34 @@ def main(argv=None) -> int:
     return EXIT_OK if report["summary"]["ok"] else EXIT_FAILED
 
 
+def entry() -> None:
+    """The console script: :func:`main`, then the process ends without the interpreter's teardown.
+
+    Finalizing the interpreter after a build takes 0.4 s (OCP's thousands of classes; the workers
+    skip it too, :func:`parasurf.app.parallel._worker_main`). By then every file is written,
+    fsynced and renamed and the folder's lock is released; the ``atexit`` handlers and logging's
+    shutdown still run and the standard streams are flushed, so only the freeing of memory the
+    operating system takes back anyway is skipped.
+    """
+    try:
+        code = main()
+    except SystemExit as exc:   # argparse: --help, --version, a usage error
+        code = exc.code
+    if code is None:
+        code = 0
+    elif not isinstance(code, int):   # SystemExit("message"): said on stderr, status 1, as Python does
+        print(code, file=sys.stderr)
+        code = 1
+    import atexit
+    import logging
+
+    atexit._run_exitfuncs()
+    logging.shutdown()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):   # a closed pipe (parasurf ... | head) has nothing to take
+            stream.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()
