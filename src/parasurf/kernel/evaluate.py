@@ -489,38 +489,9 @@ def _cone(ad, surf) -> _Reading:
     return _Reading(ev, foot)
 
 
-def _sphere(ad, surf) -> _Reading:
-    """ElSLib: P = O + R cos V (cos U X + sin U Y) + R sin V Z."""
-    g = ad.Sphere()
-    o, x, y, z = _frame(g.Position())
-    R = g.Radius()
-
-    def ev(U, V, nder=2):
-        n = U.shape[0]
-        cu, su = np.cos(U), np.sin(U)
-        rc, rs = R * np.cos(V), R * np.sin(V)
-        a, b = rc * cu, rc * su
-        out = [_comb(n, o, (a, x), (b, y), (rs, z))]
-        if nder >= 1:
-            c, d = rs * cu, rs * su
-            out += [_comb(n, None, (-b, x), (a, y)), _comb(n, None, (-c, x), (-d, y), (rc, z))]
-            if nder >= 2:
-                out += [_comb(n, None, (-a, x), (-b, y)), _comb(n, None, (d, x), (-c, y)),
-                        _comb(n, None, (-a, x), (-b, y), (-rs, z))]
-        return out
-
-    def foot(P):
-        a, b, h = _local_coords(P, o, x, y, z)
-        return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b))
-    return _Reading(ev, foot)
-
-
-def _torus(ad, surf) -> _Reading:
-    """ElSLib: P = O + (R + r cos V) (cos U X + sin U Y) + r sin V Z."""
-    g = ad.Torus()
-    o, x, y, z = _frame(g.Position())
-    R, r = g.MajorRadius(), g.MinorRadius()
-
+def _ring(o, x, y, z, R: float, r: float) -> Callable:
+    """The evaluator of P = O + (R + r cos V) (cos U X + sin U Y) + r sin V Z: a torus, and with
+    R = 0 a sphere of radius r (ElSLib's two parametrisations)."""
     def ev(U, V, nder=2):
         n = U.shape[0]
         cu, su = np.cos(U), np.sin(U)
@@ -535,13 +506,32 @@ def _torus(ad, surf) -> _Reading:
                 out += [_comb(n, None, (-a, x), (-b, y)), _comb(n, None, (d, x), (-c, y)),
                         _comb(n, None, (-rc * cu, x), (-rc * su, y), (-rs, z))]
         return out
+    return ev
+
+
+def _sphere(ad, surf) -> _Reading:
+    """ElSLib: P = O + R cos V (cos U X + sin U Y) + R sin V Z."""
+    g = ad.Sphere()
+    o, x, y, z = _frame(g.Position())
+
+    def foot(P):
+        a, b, h = _local_coords(P, o, x, y, z)
+        return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b))
+    return _Reading(_ring(o, x, y, z, 0.0, g.Radius()), foot)
+
+
+def _torus(ad, surf) -> _Reading:
+    """ElSLib: P = O + (R + r cos V) (cos U X + sin U Y) + r sin V Z."""
+    g = ad.Torus()
+    o, x, y, z = _frame(g.Position())
+    R, r = g.MajorRadius(), g.MinorRadius()
 
     def foot(P):
         a, b, h = _local_coords(P, o, x, y, z)
         return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b) - R)
     # the whole torus: the tube's circle of radius R about the axis z, widened by r
     reach = R * np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0)) + r
-    return _Reading(ev, foot, box=lambda bounds: np.array([o - reach, o + reach]))
+    return _Reading(_ring(o, x, y, z, R, r), foot, box=lambda bounds: np.array([o - reach, o + reach]))
 
 
 def _unwrap(surf):
