@@ -286,6 +286,22 @@ def test_bulk_evaluator_matches_kernel_d2():
                 assert np.linalg.norm(ours[m][k] - ref[m]) <= 1e-11 * scale * 10, (name, m)
 
 
+def test_bspline_evaluation_gathers_alike_with_and_without_the_span_table(monkeypatch):
+    """The active points come from a table of span pairs on small surfaces and are gathered per point
+    on large ones: both give the same numbers, on the rational NURBS and the paraboloid's patch."""
+    rng = np.random.default_rng(4)
+    faces = _faces_for_evaluator_test()
+    for name in ("nurbs", "paraboloid0"):
+        umin, umax, vmin, vmax = evaluate.face_geometry(faces[name]).bounds
+        U, V = rng.uniform(umin, umax, 20000), rng.uniform(vmin, vmax, 20000)   # several blocks
+        tabled = evaluate.face_geometry(faces[name]).evaluate(U, V, 2)
+        monkeypatch.setattr(evaluate, "_TABLE_LIMIT", 0)
+        gathered = evaluate.face_geometry(faces[name]).evaluate(U, V, 2)
+        monkeypatch.undo()
+        for a, b in zip(tabled, gathered):
+            np.testing.assert_array_equal(a, b)
+
+
 def test_face_boxes_enclose_their_faces():
     """Every face's box (its geometry's own where it has one: poles, a turned sector, a torus's
     radii) holds a dense grid of the face's points, on faces in tilted frames and on part turns."""

@@ -129,26 +129,47 @@ class _BSplineSurfaceEval:
         else:
             self.weights = None
             self.hom = self.poles
+        self._table: np.ndarray | bool | None = None   # the span pairs' active points (_active)
 
     @property
     def breaks(self) -> tuple[list[float], list[float]]:
         """The knots in U and V (panel edges for quadrature)."""
         return list(self.ku), list(self.kv)
 
+    def _active(self, su: np.ndarray, sv: np.ndarray) -> np.ndarray:
+        """The (p+1)(q+1) active homogeneous points of each point's span pair, (B, (p+1)(q+1), c):
+        rows of a table made once per surface (one row per span pair) when it is small enough."""
+        nu, nv, c = self.hom.shape
+        rows, cols = nu - self.du, nv - self.dv
+        if self._table is None:
+            if rows * cols * (self.du + 1) * (self.dv + 1) * c <= _TABLE_LIMIT:
+                i = np.arange(rows)[:, None, None, None] + np.arange(self.du + 1)[None, None, :, None]
+                j = np.arange(cols)[None, :, None, None] + np.arange(self.dv + 1)[None, None, None, :]
+                self._table = self.hom[i, j].reshape(rows * cols, -1, c)
+            else:
+                self._table = False
+        if self._table is not False:
+            return np.take(self._table, (su - self.du) * cols + (sv - self.dv), axis=0)
+        i = (su - self.du)[:, None, None] + np.arange(self.du + 1)[None, :, None]
+        j = (sv - self.dv)[:, None, None] + np.arange(self.dv + 1)[None, None, :]
+        return self.hom[i, j].reshape(su.shape[0], -1, c)
+
     def __call__(self, U: np.ndarray, V: np.ndarray, nder: int = 2):
-        su, bu = _local(self.ku, self.du, U, nder)
-        sv, bv = _local(self.kv, self.dv, V, nder)
-        iu = su[:, None] - self.du + np.arange(self.du + 1)
-        iv = sv[:, None] - self.dv + np.arange(self.dv + 1)
-        net = self.hom[iu[:, :, None], iv[:, None, :]]            # (N, p+1, q+1, c)
         orders = _first(_ORDERS, nder)
-        # contract v first, once per v-derivative order, then u (two 2-operand contractions are
-        # much faster than one 3-operand einsum)
-        tv = {b: np.matmul(bv[b][:, None, None, :], net)[:, :, 0, :] for b in sorted({o[1] for o in orders})}
-        h = {(a, b): np.matmul(bu[a][:, None, :], tv[b])[:, 0, :] for a, b in orders}
+        ou, ov = np.array([o[0] for o in orders]), np.array([o[1] for o in orders])
+        n, c = U.shape[0], self.hom.shape[-1]
+        out = np.empty((len(orders), n, c))
+        # in blocks that stay in cache: per point, the tensor-product weights of every order wanted
+        # (B, orders, (p+1)(q+1)) times its active points, one small matrix product per point
+        for start in range(0, n, _EVAL_BLOCK):
+            sl = slice(start, min(start + _EVAL_BLOCK, n))
+            su, bu = _local(self.ku, self.du, U[sl], nder)
+            sv, bv = _local(self.kv, self.dv, V[sl], nder)
+            wts = (bu.transpose(1, 0, 2)[:, ou, :, None] * bv.transpose(1, 0, 2)[:, ov, None, :])
+            out[:, sl] = np.matmul(wts.reshape(wts.shape[0], len(orders), -1), self._active(su, sv)).transpose(1, 0, 2)
         if self.weights is None:
-            return [h[o] for o in orders]
-        return _rational_surface(h, orders)
+            return list(out)
+        return _rational_surface(dict(zip(orders, out)), orders)
 
 
     def grid(self, V: np.ndarray, nder: int = 2) -> Callable[[np.ndarray], list[np.ndarray]]:
@@ -186,6 +207,11 @@ class _BSplineSurfaceEval:
 
 #: derivative orders (U, V) in the evaluators' order: S, S_U, S_V, S_UU, S_UV, S_VV
 _ORDERS = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
+#: points per block of the pointwise B-spline surface evaluation (its temporaries stay in cache)
+_EVAL_BLOCK = 8192
+#: the most numbers the table of every span pair's active points may hold (8 MB); beyond, the
+#: active points are gathered per point
+_TABLE_LIMIT = 1_000_000
 
 
 def _rational_surface(h: dict, orders) -> list[np.ndarray]:
