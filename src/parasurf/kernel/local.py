@@ -26,7 +26,7 @@ kernel's geometry, are the kernel's own.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -68,12 +68,8 @@ class LocalCheck:
     numpy: int = 0
     kernel: int = 0
     verified: int = 0
-    disagreed: list = None  # type: ignore[assignment]
+    disagreed: list = field(default_factory=list)
     max_difference: float = 0.0
-
-    def __post_init__(self):
-        if self.disagreed is None:
-            self.disagreed = []
 
     def to_dict(self) -> dict:
         return {"numpy": self.numpy, "kernel": self.kernel, "verified": self.verified,
