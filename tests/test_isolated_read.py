@@ -197,3 +197,40 @@ def test_a_killed_readers_folder_is_swept_by_the_next_read(good, private_tmp):
     exchange.read_step_isolated(str(good))
     assert not stale.exists()
     assert alive.exists()
+
+
+class _Stop(BaseException):
+    """What the test's SIGTERM handler raises (as the command line's Terminated)."""
+
+
+def test_a_signal_held_over_the_fork_stops_the_reader_too(good, tmp_path, private_tmp, monkeypatch):
+    # SIGTERM arriving while the fork holds it back is delivered as it is let through, with the
+    # child already running: the child must be killed before its folder is removed.
+    import multiprocessing.context
+
+    pid_file = tmp_path / "child.pid"
+
+    def slow(path):
+        pid_file.write_text(str(os.getpid()))
+        time.sleep(600)
+    monkeypatch.setattr(exchange, "read_step", slow)
+    start = multiprocessing.context.ForkProcess.start
+
+    def start_then_signal(self):
+        start(self)
+        while not pid_file.exists():     # the child is reading
+            time.sleep(0.01)
+        os.kill(os.getpid(), signal.SIGTERM)   # held back (blocked) until the fork's mask is lifted
+
+    def stop(signum, frame):
+        raise _Stop()
+    monkeypatch.setattr(multiprocessing.context.ForkProcess, "start", start_then_signal)
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        with pytest.raises(_Stop):
+            exchange.read_step_isolated(str(good), timeout=60)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    with pytest.raises(ProcessLookupError):  # killed and reaped, not left reading
+        os.kill(int(pid_file.read_text()), 0)
+    assert list(private_tmp.iterdir()) == []

@@ -315,23 +315,25 @@ def _run_child(context, path: str, folder: Path, timeout: float, memory_mb: int)
     first); its exit code, or None when it was killed on time-out."""
     from .exchange import _LOCK  # held across the fork: the child's copy is then in a known state
 
-    with _LOCK:
-        process = context.Process(target=_child, args=(path, str(folder), memory_mb), daemon=True)
-        # no SIGTERM / SIGINT between the fork and the child's own handlers: held until then
-        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, _QUIET)
-        try:
-            process.start()
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
-    started = time.monotonic()
+    process = context.Process(target=_child, args=(path, str(folder), memory_mb), daemon=True)
     try:
+        with _LOCK:
+            # no SIGTERM / SIGINT between the fork and the child's own handlers: held until then (a
+            # signal that came meanwhile is delivered on unblocking, here, with the child running)
+            blocked = signal.pthread_sigmask(signal.SIG_BLOCK, _QUIET)
+            try:
+                process.start()
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+        started = time.monotonic()
         work = _take_meanwhile()
         if work is not None:
             work()
         process.join(max(0.0, timeout - (time.monotonic() - started)))
     except BaseException:  # the parent interrupted (SIGTERM, Ctrl-C) or the work raised: the reader goes with it
-        process.kill()
-        process.join(_REAP_SECONDS)
+        if process.pid is not None:
+            process.kill()
+            process.join(_REAP_SECONDS)
         raise
     if process.exitcode is None:
         process.kill()
