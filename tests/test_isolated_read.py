@@ -132,21 +132,28 @@ def test_overflowing_integer_and_missing_data_are_refused(good, tmp_path, no_chi
 
 # --------------------------------------------------------------------------- a child that fails
 
-def test_hanging_reader_is_killed_at_the_time_limit(good, tmp_path, private_tmp, monkeypatch):
-    pid_file = tmp_path / "child.pid"
-
+def _hanging_reader(monkeypatch, pid_file: Path) -> None:
+    """The child's reader writes its pid to ``pid_file`` and then hangs."""
     def hang(path):
         pid_file.write_text(str(os.getpid()))
         time.sleep(600)
-
     monkeypatch.setattr(exchange, "read_step", hang)
-    with pytest.raises(KernelError, match=r"three.stp: the reader took longer than 0.5 s and was killed"):
-        exchange.read_step_isolated(str(good), timeout=0.5)
+
+
+def _killed_and_reaped(pid_file: Path, private_tmp: Path) -> None:
     child = int(pid_file.read_text())
     assert child != os.getpid()
-    with pytest.raises(ProcessLookupError):  # killed and reaped
+    with pytest.raises(ProcessLookupError):  # killed and reaped, not left reading
         os.kill(child, 0)
-    assert list(private_tmp.iterdir()) == []
+    assert list(private_tmp.iterdir()) == []   # and its folder removed
+
+
+def test_hanging_reader_is_killed_at_the_time_limit(good, tmp_path, private_tmp, monkeypatch):
+    pid_file = tmp_path / "child.pid"
+    _hanging_reader(monkeypatch, pid_file)
+    with pytest.raises(KernelError, match=r"three.stp: the reader took longer than 0.5 s and was killed"):
+        exchange.read_step_isolated(str(good), timeout=0.5)
+    _killed_and_reaped(pid_file, private_tmp)
 
 
 def test_tiny_time_limit_on_a_real_file(good, private_tmp):
@@ -209,11 +216,7 @@ def test_a_signal_held_over_the_fork_stops_the_reader_too(good, tmp_path, privat
     import multiprocessing.context
 
     pid_file = tmp_path / "child.pid"
-
-    def slow(path):
-        pid_file.write_text(str(os.getpid()))
-        time.sleep(600)
-    monkeypatch.setattr(exchange, "read_step", slow)
+    _hanging_reader(monkeypatch, pid_file)
     start = multiprocessing.context.ForkProcess.start
 
     def start_then_signal(self):
@@ -231,6 +234,4 @@ def test_a_signal_held_over_the_fork_stops_the_reader_too(good, tmp_path, privat
             exchange.read_step_isolated(str(good), timeout=60)
     finally:
         signal.signal(signal.SIGTERM, previous)
-    with pytest.raises(ProcessLookupError):  # killed and reaped, not left reading
-        os.kill(int(pid_file.read_text()), 0)
-    assert list(private_tmp.iterdir()) == []
+    _killed_and_reaped(pid_file, private_tmp)
