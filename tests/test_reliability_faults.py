@@ -2,8 +2,8 @@
 
 Runs of a small two-part build are killed with SIGKILL and SIGTERM, at stages reached through the
 fault-injection pause (``PARASURF_FAULT_PAUSE``: the folder just locked, a temporary file written,
-a temporary file checked) and after fixed delays. After every kill each file under a final name
-must be complete (STEP read back by OpenCascade, STL parsed, PNG ends with its IEND chunk,
+a temporary file checked) and at progress events (at once, after each finished part). After every
+kill each file under a final name must be complete (STEP read back by OpenCascade, STL parsed, PNG ends with its IEND chunk,
 report.json parsed and naming only files that exist); temporary files may be left by SIGKILL and
 must be gone after the next complete run. The figures are printed (``pytest -s``).
 """
@@ -34,10 +34,10 @@ PARTS = [ps.Part("a", ps.Sphere(1.0)), ps.Part("b", ps.Revolution(ps.Line([0, 1,
 
 #: (signal, stage of the pause at which it is sent)
 STAGED = [(sig, stage) for stage in ("locked", "written", "checked") for sig in (signal.SIGKILL, signal.SIGTERM)]
-#: (signal, share of an unkilled run's duration after which it is sent): spread over the run
-#: whatever its speed (fixed delays of up to 4 s outlived a run of 2.5 s, and a kill sent as the
-#: run ends races its exit)
-TIMED = [(sig, share) for share in (0.15, 0.35, 0.6, 0.8) for sig in (signal.SIGKILL, signal.SIGTERM)]
+#: (signal, finished parts the run has reported on stderr before it is sent): at once (the interpreter
+#: starting), after the first part, after the second (the report being written). Events, not delays:
+#: a faster build moves nothing (fixed delays of up to 4 s outlived a run of 2.5 s)
+EVENTS = [(sig, parts) for parts in (0, 1, 2) for sig in (signal.SIGKILL, signal.SIGTERM)]
 
 
 def _start(script: Path, out: Path, pause: str | None) -> subprocess.Popen:
@@ -58,6 +58,16 @@ def _reached(stage: str, out: Path, before: set) -> bool:
     if stage == "locked":
         return locked_by_other(out)
     return bool(set(_temporaries(out)) - before)
+
+
+def _await_parts(proc: subprocess.Popen, parts: int) -> None:
+    """Read the run's stderr until it has reported ``parts`` finished parts (or ended)."""
+    seen = 0
+    while seen < parts:
+        line = proc.stderr.readline()
+        if not line:
+            return
+        seen += line.startswith("parasurf: [")
 
 
 def _kill(proc: subprocess.Popen, sig: int) -> tuple[int, str]:
@@ -146,14 +156,9 @@ def test_killed_builds_leave_no_partial_file(tmp_path):
         kills += 1
         _signal_outcome(sig, code, err)
         left_after_kills += _check_folder(out)
-    began = time.monotonic()
-    reference = _start(script, out, None)
-    _, err = reference.communicate(timeout=600)
-    assert reference.returncode == 0, err
-    duration = time.monotonic() - began
-    for sig, share in TIMED:
+    for sig, parts in EVENTS:
         proc = _start(script, out, None)
-        time.sleep(share * duration)
+        _await_parts(proc, parts)
         if proc.poll() is not None:   # finished before the kill: nothing to kill
             proc.communicate()
             continue
@@ -167,7 +172,7 @@ def test_killed_builds_leave_no_partial_file(tmp_path):
     assert proc.returncode == 0, err
     files_left = _check_folder(out)
     report = json.loads((out / "report.json").read_text())
-    print(f"\nfault injection: {kills} kills ({len(STAGED)} at pause stages, the rest timed), "
+    print(f"\nfault injection: {kills} kills ({len(STAGED)} at pause stages, the rest at progress events), "
           f"{left_after_kills} temporary file(s) seen after the kills, {cleaned} removed by a later run, "
           f"{len(stale)} before the final run, {files_left} left after it; partial files under a final name: 0")
     assert kills >= len(STAGED) + 4
