@@ -45,12 +45,6 @@ _json_safe = json_safe
 _sample_params = sample_params
 
 
-def _kernel_eval(face, u: np.ndarray, v: np.ndarray):
-    """(points, normals, K, H) of the kernel at the feet (u, v) on ``face`` (a FaceGeom)."""
-    local = kernel_distance.local_props(face.surface, u, v)
-    return local.points, local.normals, local.gaussian, local.mean
-
-
 class _Stopwatch:
     """Seconds per stage, summed under the stage's name (insertion order kept)."""
 

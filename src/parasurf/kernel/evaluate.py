@@ -682,7 +682,8 @@ def _extrusion(ad, surf) -> _Reading:
     poles = curve.poles
 
     def box(bounds):   # the poles' box swept along D over the face's V range
-        ends = np.array([_pole_box(poles) + bounds[2] * D, _pole_box(poles) + bounds[3] * D])
+        own = _pole_box(poles)
+        ends = np.array([own + bounds[2] * D, own + bounds[3] * D])
         return np.array([ends[:, 0].min(axis=0), ends[:, 1].max(axis=0)])
     return _Reading(ev, breaks=(list(curve.knots), []), grid=grid, box=None if poles is None else box)
 

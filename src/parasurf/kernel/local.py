@@ -71,10 +71,6 @@ class LocalCheck:
     disagreed: list = field(default_factory=list)
     max_difference: float = 0.0
 
-    def to_dict(self) -> dict:
-        return {"numpy": self.numpy, "kernel": self.kernel, "verified": self.verified,
-                "disagreed_faces": list(self.disagreed), "max_point_difference": self.max_difference}
-
 
 def _numpy_props(d: list[np.ndarray]) -> tuple[kernel_distance.LocalProps, np.ndarray]:
     """LocalProps from [S, S_u, S_v, S_uu, S_uv, S_vv] (each (N, 3)) and the singular mask (N,)."""
