@@ -331,6 +331,24 @@ def test_revolved_closed_polygon_uses_vertex_breaks():
     assert _rel(measure.area(half), math.pi * 12.0) < REL
 
 
+@pytest.mark.parametrize("far", [0.0, 1e4])
+def test_revolution_far_along_its_axis_keeps_its_figures(far):
+    # the square of side 1 at 2.5..3.5 from the axis, placed `far` along it: V = 6 pi and
+    # A = 24 pi wherever it sits (the radius taken as |w|^2 - z^2 lost 1e-8 of V at far = 1e4)
+    from parasurf.analytic import solids
+
+    Polyline, Revolution = _real("Polyline"), _real("Revolution")
+    d = np.array([2.0, -1.0, 2.0]) / 3.0
+    e1 = np.array([1.0, 2.0, 0.0]) / math.sqrt(5.0)          # perpendicular to d
+    a = np.array([1.0, 2.0, -3.0])
+    corners = [(-0.5, 2.5), (0.5, 2.5), (0.5, 3.5), (-0.5, 3.5)]
+    sq = Polyline([a + (far + z) * d + r * e1 for z, r in corners], closed=True)
+    s = Revolution(sq, axis_point=a, axis_direction=d)
+    assert _rel(measure.volume(s), 6 * math.pi) < REL
+    assert _rel(measure.area(s), 24 * math.pi) < REL
+    assert _rel(solids.solid_measures(s).volume, 6 * math.pi) < REL
+
+
 def test_ex63_area_with_axis_crossings_against_scipy():
     # Ex. 6-3: ellipse a = 5, b = 1 inclined pi/4 to the axis through its centre. The radius
     # rho(t) = |y(t)| has kinks where the ellipse crosses the axis; reference A = 2 pi ∫ |y| |P'| dt

@@ -63,6 +63,54 @@ def test_surface_breakpoints():
     assert np.allclose(Revolution(prof).transform(np.eye(4)).breakpoints()[0], [1.0, 1.5], atol=1e-12)
 
 
+def _bezier(points):
+    return BezierCurve(np.asarray(points, dtype=float))
+
+
+@pytest.mark.parametrize("t0", [0.3, 0.5, 0.7182818284590452])
+def test_axis_touch_of_a_line_through_the_axis(t0):
+    # y(t) = t - t0 about the x axis: rho = |t - t0| is zero at t0 alone
+    rev = Revolution(_bezier([[0, -t0, 0], [1, 1 - t0, 0]]))
+    touches = rev.axis_touches()
+    assert touches.shape == (1,) and abs(touches[0] - t0) <= 4e-16
+
+
+def test_axis_touch_off_the_profile_plane_and_a_tilted_axis():
+    # the axis through a = (1, 2, 3) along d; the profile passes through a + 2 d at t = 0.25
+    # (a cubic whose other points keep away from the axis)
+    a, d = np.array([1.0, 2.0, 3.0]), np.array([1.0, -2.0, 0.5]) / math.sqrt(5.25)
+    e = np.cross(d, [0.0, 0.0, 1.0])
+    e /= np.linalg.norm(e)
+    t = np.array([0.0, 1 / 3, 2 / 3, 1.0])
+    # a curve with P(0.25) = a + 2 d and rho(t) = 3 |t - 0.25| along e (a cubic Bezier for it)
+    line = [a + 2 * d + (ti - 0.25) * (3 * e + d) for ti in t]   # a straight profile, as a cubic
+    rev = Revolution(_bezier(line), axis_point=a, axis_direction=d)
+    touches = rev.axis_touches()
+    assert touches.shape == (1,) and abs(touches[0] - 0.25) <= 1e-15
+    # a profile that stays 0.5 away from the same axis: no touch
+    far = [a + (ti - 0.25) * d + 0.5 * e + ti * (1 - ti) * np.cross(d, e) for ti in t]
+    assert Revolution(_bezier(far), axis_point=a, axis_direction=d).axis_touches().size == 0
+
+
+def test_axis_touch_where_the_profile_is_tangent_to_the_axis():
+    # y(t) = (t - 0.3)^2: rho^2 = (t - 0.3)^4, a triple zero of d(rho^2)/dt; found to the
+    # precision such a zero allows (rho itself is (t - 0.3)^2 <= 1e-9 of the size)
+    rev = Revolution(_bezier([[0, 0.09, 0], [0.5, -0.21, 0], [1, 0.49, 0]]))
+    touches = rev.axis_touches()
+    assert touches.shape == (1,) and abs(touches[0] - 0.3) <= 1e-5
+
+
+def test_axis_touches_are_found_once_and_again_for_a_new_profile():
+    rev = Revolution(_bezier([[0, -0.3, 0], [1, 0.7, 0]]))
+    first = rev.axis_touches()
+    first[:] = -1.0                                   # the caller's copy, not the kept one
+    assert np.allclose(rev.axis_touches(), [0.3], rtol=0, atol=4e-16)
+    rev.profile = _bezier([[0, -0.6, 0], [1, 0.4, 0]])
+    assert np.allclose(rev.axis_touches(), [0.6], rtol=0, atol=4e-16)
+    rev.axis_point = np.array([0.0, 0.1, 0.0])        # the axis moved up: y - 0.1 = t - 0.7
+    assert np.allclose(rev.axis_touches(), [0.7], rtol=0, atol=4e-16)
+
+
 def test_extent_is_the_bounding_box_diagonal():
     assert Sphere(2.0).extent() == pytest.approx(4 * math.sqrt(3), rel=1e-15)
     # torus about x: x in [h - a, h + a], y, z in [-(k + b), k + b]

@@ -183,7 +183,8 @@ def _revolution_area(rev: Revolution, n: Any) -> float:
         w = rev.profile.evaluate(t) - a
         dw = rev.profile.derivative(t, 1)
         z, dz = w @ d, dw @ d
-        rho2 = np.maximum(np.einsum("...i,...i->...", w, w) - z * z, 0.0)
+        radial = w - z[..., None] * d     # not |w|^2 - z^2, which cancels far along the axis
+        rho2 = np.einsum("...i,...i->...", radial, radial)
         out: FloatArray = np.sqrt(rho2 * dz * dz + (np.einsum("...i,...i->...", w, dw) - z * dz) ** 2)
         return out
 

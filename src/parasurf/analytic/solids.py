@@ -413,7 +413,8 @@ def _profile_integrals(rev: Revolution, mer: _Meridian, rtol: float) -> tuple[Fl
         w = rev.profile.evaluate(t) - a
         dw = rev.profile.derivative(t, 1)
         z, dz = w @ d, dw @ d
-        rho2 = np.maximum(_dot(w, w) - z * z, 0.0)
+        radial = w - z[..., None] * d               # not |w|^2 - z^2, which cancels far along the axis
+        rho2 = _dot(radial, radial)
         rho = w @ mer.radial if mer.coplanar else np.sqrt(rho2)
         lateral = np.sqrt(rho2 * dz * dz + (_dot(w, dw) - z * dz) ** 2)
         return np.stack([rho2 * dz, rho * dz, lateral])

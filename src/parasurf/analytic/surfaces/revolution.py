@@ -232,26 +232,40 @@ class Revolution(Surface):
         d = self.axis_direction
         p = self.profile.evaluate(t) - self.axis_point
         z = p @ d
-        rho2 = np.maximum(np.einsum("...i,...i->...", p, p) - z * z, 0.0)
+        radial = p - z[..., None] * d     # not |p|^2 - z^2, which cancels far along the axis
+        rho2 = np.einsum("...i,...i->...", radial, radial)
         dz = self.profile.derivative(t, 1) @ d
         return z, rho2, dz
 
     def axis_touches(self, n: int = 1025, iterations: int = 60) -> FloatArray:
         """Interior profile parameters where the profile meets the axis (rho = 0).
 
-        Found as the zeros of d(rho^2)/dt = 2 (w . w' - z z') bracketed on ``n`` samples and
-        refined by bisection, kept where rho <= 1e-9 of the profile's extent.
+        Found as the zeros of g = d(rho^2)/dt / 2 = w . w' - z z' (w = P - a, z = w . d) bracketed
+        on ``n`` samples and refined by Newton steps on g kept inside the bracket (a bisection
+        where a step leaves it), at most ``iterations`` of them; kept where rho <= 1e-9 of the
+        profile's extent. The result is kept for the profile and axis it was found for: the
+        quadrature, the extent and the sampler each ask for it.
 
         Returns
         -------
         ndarray, (k,)
         """
+        key = (self.profile, self.axis_point.tobytes(), self.axis_direction.tobytes(), n, iterations)
+        cached = getattr(self, "_touches", None)
+        if cached is not None and cached[0][0] is key[0] and cached[0][1:] == key[1:]:
+            return cached[1].copy()
+        roots = self._axis_touches(n, iterations)
+        self._touches = (key, roots)
+        return roots.copy()
+
+    def _axis_touches(self, n: int, iterations: int) -> FloatArray:
         lo, hi = self.profile.domain
-        d = self.axis_direction
+        a, d = self.axis_point, self.axis_direction
+        curve = self.profile
 
         def g(tt: FloatArray) -> FloatArray:
-            w = self.profile.evaluate(tt) - self.axis_point
-            dw = self.profile.derivative(tt, 1)
+            w = curve._evaluate(tt) - a
+            dw = curve._derivative(tt, 1)
             out: FloatArray = np.einsum("...i,...i->...", w, dw) - (w @ d) * (dw @ d)
             return out
 
@@ -261,14 +275,33 @@ class Revolution(Surface):
         if idx.size == 0:
             return np.empty(0)
         left, right = t[idx], t[idx + 1]
+        x = np.where(gt[idx + 1] == 0.0, right, 0.5 * (left + right))   # a root on a sample stays there
+        done = gt[idx + 1] == 0.0
+        accuracy = 4.0 * np.finfo(float).eps * max(hi - lo, abs(lo), abs(hi))
+        before = right - left          # the step before last: a Newton step must halve it (rtsafe)
+        last = before.copy()
         for _ in range(iterations):
-            mid = 0.5 * (left + right)
-            neg = g(mid) < 0
-            left, right = np.where(neg, mid, left), np.where(neg, right, mid)
-        roots = 0.5 * (left + right)
-        _, rho2, _ = self.axial_radial(roots)
+            if done.all():
+                break
+            w = curve._evaluate(x) - a
+            dw, ddw = curve._derivative(x, 1), curve._derivative(x, 2)
+            z, dz, ddz = w @ d, dw @ d, ddw @ d
+            gx = np.einsum("...i,...i->...", w, dw) - z * dz
+            dg = np.einsum("...i,...i->...", dw, dw) + np.einsum("...i,...i->...", w, ddw) - dz * dz - z * ddz
+            with np.errstate(divide="ignore", invalid="ignore"):
+                delta = gx / dg
+            done |= (gx == 0.0) | (np.abs(delta) <= accuracy) | (right - left <= accuracy)
+            neg = gx < 0
+            left, right = np.where(neg, x, left), np.where(neg, right, x)
+            step = x - delta
+            newton = np.isfinite(step) & (step > left) & (step < right) & (2.0 * np.abs(delta) <= before)
+            new = np.where(done, np.where(newton, step, x), np.where(newton, step, 0.5 * (left + right)))
+            before, last = last, np.abs(new - x)
+            x = new
+        _, rho2, _ = self.axial_radial(x)
         tol = 1e-9 * max(self.profile.extent(), 1e-300)
-        return roots[np.sqrt(rho2) <= tol]
+        out: FloatArray = x[np.sqrt(rho2) <= tol]
+        return out
 
     @property
     def is_full_turn(self) -> bool:
