@@ -419,6 +419,100 @@ def test_face_integrals_and_untrimmed_test():
     assert not evaluate.is_untrimmed(evaluate.face_geometry(disc.wrapped))
 
 
+def test_gauss_panels_no_longer_than_pi_integrate_low_trigonometric_polynomials():
+    # the claim face_integrals rests on for the directions it does not refine: 16-node
+    # Gauss-Legendre integrates cos(k U + c), k <= 4, on panels of length <= pi to rounding
+    # (the integrals written by hand), and not on one panel of 2 pi (1e-10 for k = 4)
+    from parasurf.analytic import quadrature
+    for lo, length in [(0.0, 2 * math.pi), (-1.3, math.pi), (0.4, 4.0), (2.0, 0.25)]:
+        hi = lo + length
+        x, w = quadrature.rule(lo, hi, [], evaluate._turn_panels(lo, hi))
+        for k in range(1, 5):
+            for c in (0.0, 0.3, -1.1):
+                exact = (math.sin(k * hi + c) - math.sin(k * lo + c)) / k
+                assert abs(w @ np.cos(k * x + c) - exact) <= 1e-15 * length
+    x, w = quadrature.rule(0.0, 2 * math.pi, [], 1)
+    assert abs(w @ np.cos(4 * x)) > 1e-11
+
+
+def test_refine_leaves_fixed_directions_as_they_start():
+    from parasurf.analytic import quadrature
+    asked = []
+
+    def estimate(pu, pv):
+        asked.append((pu, pv))
+        return 1.0 / pv        # changes with v only: by 0.125 from pv = 4 to 8, below 0.2
+    value, conv = quadrature.refine(estimate, (3, 1), (1, 1), lambda a, b: abs(a - b) < 0.2,
+                                    fixed=(True, False))
+    assert conv and value == 1 / 8 and {u for u, _ in asked} == {3}
+    assert [v for _, v in asked] == [1, 2, 4, 8]
+
+
+def _face(surface, *bounds):
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    return evaluate.face_geometry(BRepBuilderAPI_MakeFace(surface, *bounds, 1e-7).Face())
+
+
+def test_faces_turned_or_slid_are_integrated_exactly_where_they_are_and_refined_elsewhere():
+    from OCP.Geom import Geom_ConicalSurface, Geom_ToroidalSurface
+    from OCP.gp import gp_Ax3
+    from parasurf.analytic import quadrature
+    faces = {name: evaluate.face_geometry(f) for name, f in _faces_for_evaluator_test().items()}
+    kinds = {"cylinder": (2, 1), "cone": (2, 1), "torus": (2, 2), "revolution": (2, 0), "extrusion": (0, 1)}
+    seen = set()
+    for name, fg in faces.items():
+        if fg.kind in kinds:
+            assert fg.exact == kinds[fg.kind], name
+            seen.add(fg.kind)
+        elif fg.kind == "sphere":
+            assert fg.exact == (2, 1), name      # V over [-pi/2, pi/2]: one panel
+            seen.add(fg.kind)
+        elif fg.kind in ("bspline", "bezier", "plane"):
+            assert fg.exact == (0, 0), name
+    assert seen == set(kinds) | {"sphere"}
+    frame = gp_Ax3(gp_Pnt(1, 2, 3), gp_Dir(0.2, -0.3, 1.0))
+    # a cone face across its apex (R + V sin a changes sign) and a spindle torus (R < r):
+    # |N| has a kink in V there, which only refinement handles
+    across = _face(Geom_ConicalSurface(frame, 0.4, 1.0), 0.0, 2 * math.pi, -3.0, 2.0)
+    off = _face(Geom_ConicalSurface(frame, 0.4, 1.0), 0.0, 2 * math.pi, -2.0, 2.0)
+    spindle = _face(Geom_ToroidalSurface(frame, 1.0, 1.5), 0.0, math.pi, 0.0, 2 * math.pi)
+    assert across.exact == (2, 0) and off.exact == (2, 1) and spindle.exact == (1, 0)
+    faces.update(across=across, off=off, spindle=spindle)
+    # every figure against a fine fixed rule (8 panels of 16 nodes per span each way)
+    for name, fg in faces.items():
+        if fg.evaluate is None or fg.kind == "plane" or not any(fg.exact):
+            continue
+        area, flux, vector = evaluate.face_integrals(fg)
+        m = evaluate.face_moments(fg)
+        umin, umax, vmin, vmax = fg.bounds
+        bu, bv = evaluate.face_breaks(fg)
+        if fg.kind in ("cone", "torus") and not all(fg.exact):
+            # the reference's own panel edges at the kink: the apex, or where R + r cos V = 0
+            kink = [x for x in _kinks(fg) if vmin < x < vmax]
+            assert len(bv) == len(kink) and np.allclose(bv, sorted(kink)), name
+        u_rule, v_rule = quadrature.rule(umin, umax, bu, 8), quadrature.rule(vmin, vmax, bv, 8)
+        ref = evaluate._face_sums(fg, u_rule, v_rule, m.centre)
+        size = float(np.linalg.norm(fg.box[1] - fg.box[0]))
+        assert abs(area - ref[0]) <= 1e-13 * ref[0], name
+        assert abs(flux - (ref[1] + m.centre @ ref[3:6])) <= 1e-13 * ref[0] * (size + np.linalg.norm(m.centre)), name
+        assert np.abs(vector - ref[3:6]).max() <= 1e-13 * ref[0], name
+        assert np.abs(m.first - ref[6:9]).max() <= 1e-13 * ref[0] * size, name
+        assert np.abs(m.linear - ref[9:12]).max() <= 1e-13 * ref[0] * size, name
+        assert np.abs(m.square - ref[12:15]).max() <= 1e-13 * ref[0] * size ** 2, name
+
+
+def _kinks(fg):
+    """V where |N| of a cone or spindle torus face vanishes (written from their parametrisations)."""
+    from OCP.GeomAdaptor import GeomAdaptor_Surface
+    ad = GeomAdaptor_Surface(fg.surface)
+    if fg.kind == "cone":
+        g = ad.Cone()
+        return [-g.RefRadius() / math.sin(g.SemiAngle())]
+    g = ad.Torus()
+    c = math.acos(-g.MajorRadius() / g.MinorRadius())
+    return [c, 2 * math.pi - c]
+
+
 def test_square_patch_on_a_box_face_finds_the_face_among_six():
     from build123d import Solid
     # the top face of a 2 x 3 x 1 box at z = 1; the analytic square covers it exactly

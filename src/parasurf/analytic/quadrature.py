@@ -248,7 +248,8 @@ def _over(budget: Budget, panels: Sequence[int], spans: Sequence[int], spent: in
 
 def refine(estimate: Callable[..., T], start: Sequence[int], spans: Sequence[int], converged: Callable[[T, T], bool],
            *, budget: Budget = DEFAULT_BUDGET, change: Callable[[T, T], float] | None = None,
-           max_nodes: int | None = None, max_points: int | None = None) -> tuple[T, Convergence]:
+           max_nodes: int | None = None, max_points: int | None = None,
+           fixed: Sequence[bool] | None = None) -> tuple[T, Convergence]:
     """Double the panels per span of each direction in turn until every direction has converged.
 
     A revolution is constant in phi and a patch may be flat in one direction, so each direction
@@ -270,6 +271,9 @@ def refine(estimate: Callable[..., T], start: Sequence[int], spans: Sequence[int
         Limits; ``max_nodes`` / ``max_points`` override its fields when given.
     change : callable, optional
         ``change(old, new)`` as a float, recorded as :attr:`Convergence.error`.
+    fixed : sequence of bool, optional
+        Directions never doubled: their starting rule is exact for the integrand (the caller's
+        knowledge, e.g. a trigonometric polynomial of low degree in the turn of a revolution).
 
     Returns
     -------
@@ -282,7 +286,7 @@ def refine(estimate: Callable[..., T], start: Sequence[int], spans: Sequence[int
     panels = list(start)
     cur = estimate(*panels)
     spent, count, error = _points(panels, spans)[1], 1, math.nan
-    done = [False] * len(panels)
+    done = [False] * len(panels) if fixed is None else [bool(f) for f in fixed]
     while not all(done):
         for axis in range(len(panels)):
             if done[axis]:

@@ -20,6 +20,7 @@ column by column (:func:`_comb`), without BLAS.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -352,6 +353,10 @@ class FaceGeom:
         (V, nder) -> (U -> the ``evaluate`` arrays on the grid U x V, U major), for geometry
         whose evaluation separates (B-spline, Bezier, revolution, extrusion); see
         :func:`grid_blocks`, which falls back to ``evaluate`` on the other faces.
+    exact : (int, int)
+        Per direction, the Gauss-Legendre panels per span that integrate the face's integrands
+        (area, flux, moments) to rounding there, so that :func:`face_integrals` does not refine
+        that direction (see there why); 0 where it must.
     """
 
     face: object
@@ -365,6 +370,7 @@ class FaceGeom:
     foot: Callable | None = None
     breaks: tuple[list, list] = ([], [])
     grid: Callable | None = None
+    exact: tuple[int, int] = (0, 0)
     _grid: tuple | None = field(default=None, repr=False)
     _integrals: tuple | None = field(default=None, repr=False)
     _moments: FaceMoments | None = field(default=None, repr=False)
@@ -401,6 +407,8 @@ class _Reading:
     #: found without a search (poles, radii); None: ``BRepBndLib.AddOptimal``'s (70 ms on a
     #: revolved B-spline face)
     box: Callable | None = None
+    #: the face's UV bounds (4,) -> its :attr:`FaceGeom.exact` panels per span
+    exact: Callable | None = None
 
 
 def _frame(pos):
@@ -486,7 +494,7 @@ def _cylinder(ad, surf) -> _Reading:
     def foot(P):
         a, b, h = _local_coords(P, o, x, y, z)
         return np.arctan2(b, a), h
-    return _Reading(ev, foot)
+    return _Reading(ev, foot, exact=lambda bounds: (_turn_panels(bounds[0], bounds[1]), 1))
 
 
 def _cone(ad, surf) -> _Reading:
@@ -512,7 +520,11 @@ def _cone(ad, surf) -> _Reading:
         a, b, h = _local_coords(P, o, x, y, z)
         rho = np.hypot(a, b)
         return np.arctan2(b, a), (rho - R) * sa + h * ca
-    return _Reading(ev, foot)
+
+    def exact(bounds):   # V too unless the face runs over the apex (|N| has a kink there)
+        return _turn_panels(bounds[0], bounds[1]), int((R + bounds[2] * sa) * (R + bounds[3] * sa) >= 0.0)
+    apex = [] if sa == 0.0 else [-R / sa]      # a panel edge, for a face across it
+    return _Reading(ev, foot, breaks=([], apex), exact=exact)
 
 
 def _ring(o, x, y, z, R: float, r: float) -> Callable:
@@ -543,7 +555,11 @@ def _sphere(ad, surf) -> _Reading:
     def foot(P):
         a, b, h = _local_coords(P, o, x, y, z)
         return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b))
-    return _Reading(_ring(o, x, y, z, 0.0, g.Radius()), foot)
+
+    def exact(bounds):   # |N| = R^2 cos V: trigonometric while V stays within the poles
+        within = bounds[2] >= -0.5 * np.pi - 1e-12 and bounds[3] <= 0.5 * np.pi + 1e-12
+        return _turn_panels(bounds[0], bounds[1]), _turn_panels(bounds[2], bounds[3]) if within else 0
+    return _Reading(_ring(o, x, y, z, 0.0, g.Radius()), foot, exact=exact)
 
 
 def _torus(ad, surf) -> _Reading:
@@ -557,7 +573,14 @@ def _torus(ad, surf) -> _Reading:
         return np.arctan2(b, a), np.arctan2(h, np.hypot(a, b) - R)
     # the whole torus: the tube's circle of radius R about the axis z, widened by r
     reach = R * np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0)) + r
-    return _Reading(_ring(o, x, y, z, R, r), foot, box=lambda bounds: np.array([o - reach, o + reach]))
+    # |N| = r |R + r cos V|: trigonometric in V on a ring torus, with kinks (panel edges) on a
+    # spindle one where the tube crosses the axis
+    c = math.acos(-R / r) if R < r else None
+    kinks = [] if c is None else [k * 2 * math.pi + e for k in range(-2, 3) for e in (c, -c)]
+    return _Reading(_ring(o, x, y, z, R, r), foot, box=lambda bounds: np.array([o - reach, o + reach]),
+                    breaks=([], sorted(kinks)),
+                    exact=lambda bounds: (_turn_panels(bounds[0], bounds[1]),
+                                          _turn_panels(bounds[2], bounds[3]) if R >= r else 0))
 
 
 def _unwrap(surf):
@@ -642,7 +665,8 @@ def _revolution(ad, surf) -> _Reading:
         return rows
     poles = curve.poles
     box = None if poles is None else (lambda bounds: _turned_box(A, F, poles, bounds[0], bounds[1]))
-    return _Reading(ev, breaks=([], list(curve.knots)), grid=grid, box=box)
+    return _Reading(ev, breaks=([], list(curve.knots)), grid=grid, box=box,
+                    exact=lambda bounds: (_turn_panels(bounds[0], bounds[1]), 0))
 
 
 def _rotated_grid(F: np.ndarray, comps: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
@@ -685,7 +709,8 @@ def _extrusion(ad, surf) -> _Reading:
         own = _pole_box(poles)
         ends = np.array([own + bounds[2] * D, own + bounds[3] * D])
         return np.array([ends[:, 0].min(axis=0), ends[:, 1].max(axis=0)])
-    return _Reading(ev, breaks=(list(curve.knots), []), grid=grid, box=None if poles is None else box)
+    return _Reading(ev, breaks=(list(curve.knots), []), grid=grid, box=None if poles is None else box,
+                    exact=lambda bounds: (0, 1))
 
 
 def _pole_box(poles: np.ndarray) -> np.ndarray:
@@ -796,7 +821,15 @@ def _read_face(face) -> FaceGeom:
     fg = FaceGeom(face, surf, kind, bounds, periodic, periods, box)
     if reading is not None:
         fg.evaluate, fg.foot, fg.breaks, fg.grid = reading.evaluate, reading.foot, reading.breaks, reading.grid
+        if reading.exact is not None:
+            fg.exact = tuple(int(e) for e in reading.exact(bounds))
     return fg
+
+
+def _turn_panels(lo: float, hi: float) -> int:
+    """Panels of length <= pi over an angle range: where 16-node Gauss-Legendre integrates a
+    trigonometric polynomial of degree <= 4 to rounding (see :func:`face_integrals`)."""
+    return max(1, math.ceil((hi - lo) / math.pi - 1e-9))
 
 
 def _diagonal(box: np.ndarray) -> float:
@@ -894,6 +927,18 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     the face is not trimmed inside its UV rectangle (see :func:`is_untrimmed`). The flux is for
     the parametric normal S_U x S_V; the face orientation is the caller's. Cached on ``fg``.
     Raises RuntimeError when the node caps are reached.
+
+    The directions where ``fg.exact`` is not 0 are not refined: there the face is a curve
+    turned about an axis (U of a surface of revolution, cylinder, cone, sphere, torus), slid
+    along a line (V of an extrusion, cylinder) or otherwise a trigonometric or polynomial
+    function of low degree (V of a cone off its apex, of a sphere, of a ring torus). Every
+    integrand is then a trigonometric polynomial of degree <= 4 in that parameter (S and
+    N = S_U x S_V of degree 1 and 2, |N| of degree <= 1; the square moment (S - c)^2 N the
+    highest), or a polynomial of degree <= 3. The 16-node rule integrates the polynomials
+    exactly, and the trigonometric ones on panels no longer than pi (:func:`_turn_panels`) to
+    within 1e-18 of the integral of their absolute value: the Gauss-Legendre error for cos(4U)
+    on a panel of length L is at most L^33 4^32 (16!)^4 / (33 (32!)^3), 1.5e-19 for L = pi
+    (but 1e-9 for 2 pi; measured in tests/test_check.py).
     """
     if fg._integrals is not None:
         return fg._integrals
@@ -904,7 +949,10 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
         _, su, sv = fg.evaluate(uu.ravel(), vv.ravel(), 1)
         return np.linalg.norm(np.cross(su, sv), axis=-1).reshape(uu.shape)
 
-    gu, gv = quadrature.graded_breaks(normal_length, (umin, umax), (vmin, vmax))
+    # A face exact in a direction is a curve turned (U) or slid (V) along it: |N| is the same
+    # along that direction, so its zeros are whole iso-lines, never the isolated points grading
+    # is for.
+    gu, gv = ([], []) if any(fg.exact) else quadrature.graded_breaks(normal_length, (umin, umax), (vmin, vmax))
     eu, ev = 1e-12 * max(1.0, abs(umin), abs(umax)), 1e-12 * max(1.0, abs(vmin), abs(vmax))
     bu = sorted({x for x in bu + gu if umin + eu < x < umax - eu})
     bv = sorted({x for x in bv + gv if vmin + ev < x < vmax - ev})
@@ -924,8 +972,9 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
                     and np.max(np.abs(new[6:12] - old[6:12])) <= scale
                     and np.max(np.abs(new[12:] - old[12:])) <= scale * diagonal)
 
-    start = (1 if len(bu) >= 3 else 2, 1 if len(bv) >= 3 else 2)
+    start = tuple(exact or (1 if len(b) >= 3 else 2) for b, exact in zip((bu, bv), fg.exact))
     cur, ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1), settled,
+                                fixed=tuple(e > 0 for e in fg.exact),
                                 max_nodes=max_nodes, max_points=max_points)
     if not ok:
         raise RuntimeError("face quadrature did not converge")
