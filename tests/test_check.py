@@ -456,6 +456,7 @@ def _face(surface, *bounds):
 def test_faces_turned_or_slid_are_integrated_exactly_where_they_are_and_refined_elsewhere():
     from OCP.Geom import Geom_ConicalSurface, Geom_ToroidalSurface
     from OCP.gp import gp_Ax3
+
     from parasurf.analytic import quadrature
     faces = {name: evaluate.face_geometry(f) for name, f in _faces_for_evaluator_test().items()}
     kinds = {"cylinder": (2, 1), "cone": (2, 1), "torus": (2, 2), "revolution": (2, 0), "extrusion": (0, 1)}

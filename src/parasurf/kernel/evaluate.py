@@ -822,7 +822,8 @@ def _read_face(face) -> FaceGeom:
     if reading is not None:
         fg.evaluate, fg.foot, fg.breaks, fg.grid = reading.evaluate, reading.foot, reading.breaks, reading.grid
         if reading.exact is not None:
-            fg.exact = tuple(int(e) for e in reading.exact(bounds))
+            eu, ev = reading.exact(bounds)
+            fg.exact = (int(eu), int(ev))
     return fg
 
 

@@ -252,11 +252,10 @@ class Revolution(Surface):
         """
         key = (self.profile, self.axis_point.tobytes(), self.axis_direction.tobytes(), n, iterations)
         cached = getattr(self, "_touches", None)
-        if cached is not None and cached[0][0] is key[0] and cached[0][1:] == key[1:]:
-            return cached[1].copy()
-        roots = self._axis_touches(n, iterations)
-        self._touches = (key, roots)
-        return roots.copy()
+        if cached is None or cached[0][0] is not key[0] or cached[0][1:] != key[1:]:
+            cached = self._touches = (key, self._axis_touches(n, iterations))
+        roots: FloatArray = cached[1].copy()
+        return roots
 
     def _axis_touches(self, n: int, iterations: int) -> FloatArray:
         lo, hi = self.profile.domain
