@@ -502,6 +502,38 @@ def test_faces_turned_or_slid_are_integrated_exactly_where_they_are_and_refined_
         assert np.abs(m.square - ref[12:15]).max() <= 1e-13 * ref[0] * size ** 2, name
 
 
+def test_cone_feet_on_either_nappe_and_across_the_apex():
+    # OCCT's cone runs through its apex: a face on the far nappe (R + V sin a < 0) or across it
+    # gets its points' feet back, not their mirror images on the near nappe
+    from OCP.Geom import Geom_ConicalSurface
+    from OCP.gp import gp_Ax3
+
+    from parasurf.kernel import project
+    frame = gp_Ax3(gp_Pnt(1, 2, 3), gp_Dir(0.2, -0.3, 1.0))
+    surface = Geom_ConicalSurface(frame, 0.4, 1.0)           # apex at V = -1 / sin(0.4) = -2.57
+    rng = np.random.default_rng(3)
+    for v0, v1 in [(0.5, 4.0), (-9.0, -3.0), (-6.0, 2.0)]:
+        fg = _face(surface, 0.0, 2 * math.pi, v0, v1)
+        u = rng.uniform(0.0, 2 * math.pi, 400)
+        v = rng.uniform(v0, v1, 400)
+        points = fg.derivatives(u, v, 0)[0]
+        U, V, dist, clipped, _ = project.project(fg, points, None, 10.0)
+        assert dist.max() <= 1e-12 * 10 and not clipped.any(), (v0, v1)
+        assert np.abs(V - v).max() <= 1e-12 * 10, (v0, v1)
+
+
+def test_revolved_line_through_the_axis_is_matched_on_both_cones():
+    # the line (-60, 25) -> (90, -40) crosses the x axis at t = 25/65: two cones tip to tip,
+    # built as two faces on one conical surface. Lateral areas pi r s of the two cones.
+    s = ps.Revolution(ps.Line([-60, 25, 0], [90, -40, 0]))
+    r = cross_check(s, build(s, solid=False), samples=(40, 40))
+    apex = np.array([-60 + 150 * 25 / 65, 0.0])
+    s1, s2 = np.hypot(*(np.array([-60.0, 25.0]) - apex)), np.hypot(*(np.array([90.0, -40.0]) - apex))
+    assert abs(r.area_brep - math.pi * (25 * s1 + 40 * s2)) <= 1e-12 * r.area_brep
+    assert r.max_distance <= 1e-12 * r.size and r.coverage.fraction == 1.0
+    assert [x.split(":")[0] for x in r.reasons] == ["BRepAlgoAPI_Check"]     # the tips touch: as the text says
+
+
 def _kinks(fg):
     """V where |N| of a cone or spindle torus face vanishes (written from their parametrisations)."""
     from OCP.GeomAdaptor import GeomAdaptor_Surface

@@ -409,6 +409,8 @@ class _Reading:
     box: Callable | None = None
     #: the face's UV bounds (4,) -> its :attr:`FaceGeom.exact` panels per span
     exact: Callable | None = None
+    #: the face's UV bounds (4,) -> its closed-form foot (where it depends on them), else ``foot``
+    foot_for: Callable | None = None
 
 
 def _frame(pos):
@@ -516,15 +518,36 @@ def _cone(ad, surf) -> _Reading:
             out += [_comb(n, None, (-a, x), (-b, y)), _comb(n, None, (-sa * su, x), (sa * cu, y)), _zeros(n)]
         return out
 
-    def foot(P):
-        a, b, h = _local_coords(P, o, x, y, z)
-        rho = np.hypot(a, b)
-        return np.arctan2(b, a), (rho - R) * sa + h * ca
+    def foot_for(bounds):
+        """The foot on the face's own nappe: OCCT's cone runs through its apex, where the signed
+        radius R + V sin a changes sign, and a revolved profile that crosses the axis has a face
+        on each side (both on one surface); a face across the apex takes the nearer nappe."""
+        signs = [R + bounds[2] * sa, R + bounds[3] * sa]
+        tol = 1e-12 * max(abs(R), abs(bounds[2]), abs(bounds[3]), 1.0)
+        sides = [side for side in (1.0, -1.0) if max(side * q for q in signs) > -tol] or [1.0]
+
+        def foot(P):
+            a, b, h = _local_coords(P, o, x, y, z)
+            rho = np.hypot(a, b)
+            best = None
+            for side in sides:      # the point's signed radius on that nappe: +rho or -rho
+                U = np.arctan2(side * b, side * a)
+                V = np.clip((side * rho - R) * sa + h * ca, bounds[2], bounds[3]) if len(sides) > 1 else \
+                    (side * rho - R) * sa + h * ca
+                gap = (side * rho - R - V * sa) ** 2 + (h - V * ca) ** 2
+                if best is None:
+                    best = (U, V, gap)
+                else:
+                    nearer = gap < best[2]
+                    best = (np.where(nearer, U, best[0]), np.where(nearer, V, best[1]), np.minimum(gap, best[2]))
+            assert best is not None
+            return best[0], best[1]
+        return foot
 
     def exact(bounds):   # V too unless the face runs over the apex (|N| has a kink there)
         return _turn_panels(bounds[0], bounds[1]), int((R + bounds[2] * sa) * (R + bounds[3] * sa) >= 0.0)
     apex = [] if sa == 0.0 else [-R / sa]      # a panel edge, for a face across it
-    return _Reading(ev, foot, breaks=([], apex), exact=exact)
+    return _Reading(ev, foot_for([-np.inf, np.inf, 0.0, 0.0]), breaks=([], apex), exact=exact, foot_for=foot_for)
 
 
 def _ring(o, x, y, z, R: float, r: float) -> Callable:
@@ -821,6 +844,8 @@ def _read_face(face) -> FaceGeom:
     fg = FaceGeom(face, surf, kind, bounds, periodic, periods, box)
     if reading is not None:
         fg.evaluate, fg.foot, fg.breaks, fg.grid = reading.evaluate, reading.foot, reading.breaks, reading.grid
+        if reading.foot_for is not None:
+            fg.foot = reading.foot_for(bounds)
         if reading.exact is not None:
             eu, ev = reading.exact(bounds)
             fg.exact = (int(eu), int(ev))
