@@ -108,3 +108,68 @@ def test_cross_check_counts_how_the_feet_were_evaluated():
     assert counts["feet_kernel"] == 2 * 30          # the rows of samples at the two poles
     assert counts["feet_verified"] > 0 and counts["faces_disagreed"] == 0
     assert report.validity["feet_numpy_kernel_max_difference"] <= 1e-14
+
+
+def _mug_face():
+    from parasurf.analytic.surfaces.mug import mug
+    surface = mug()
+    made = build(surface)
+    faces = [evaluate.face_geometry(f) for f in topo.faces(made.topods)]
+    return surface, made, next(f for f in faces if f.kind == "revolution")
+
+
+@pytest.mark.parametrize("seeded", [True, False])
+def test_the_projections_derivatives_are_the_feets(seeded):
+    # the projection hands over the derivatives of its last Newton step, carried to the foot:
+    # they must be the face's own at the returned parameters (evaluated afresh here)
+    from parasurf.kernel import project
+    rng = np.random.default_rng(8)
+    for fg in [f for f in _faces() if f.foot is None] + [_mug_face()[2]]:
+        u, v = _params(fg, 300, rng)
+        size = float(np.linalg.norm(fg.box[1] - fg.box[0]))
+        points = fg.derivatives(u, v, 0)[0]
+        seeds = (u, v) if seeded else None
+        U, V, dist, _, converged, jet, has = project.project(fg, points, seeds, size, jet=True)
+        assert converged.all(), fg.kind
+        if seeded:     # the exact parameters: every foot's last step is of rounding size
+            assert has.all() and dist.max() <= 1e-12 * size, fg.kind
+        assert has.sum() >= 0.5 * has.size, fg.kind
+        fresh = fg.derivatives(U[has], V[has], 2)
+        for k, (mine, theirs) in enumerate(zip(jet[:, has], fresh)):
+            scale = max(1.0, float(np.abs(theirs).max()))
+            assert np.abs(mine - theirs).max() <= (1e-13 if k < 3 else 1e-10) * scale, (fg.kind, k)
+
+
+def test_cross_check_figures_do_not_depend_on_reusing_the_projections_derivatives(monkeypatch):
+    from parasurf.kernel import project
+    surface, made, _ = _mug_face()
+    reused = cross_check(surface, made, samples=(60, 50))
+    monkeypatch.setattr(project, "JET_STEP", -1.0)       # no foot keeps its step's derivatives
+    fresh = cross_check(surface, made, samples=(60, 50))
+    assert reused.passed and fresh.passed
+    for name in ("max_distance", "max_normal_angle", "max_curvature_error"):
+        a, b = getattr(reused, name), getattr(fresh, name)
+        assert abs(a - b) <= 1e-12 * max(abs(b), 1e-300) + 1e-15 * reused.size, name
+    assert reused.counts == fresh.counts and reused.counts["feet_numpy"] + reused.counts["feet_kernel"] == 3000
+
+
+def test_the_carried_derivatives_are_first_order_in_the_step():
+    # _keep_jet carries [S, S_u, S_v] over a step to first order: over a step h the error is
+    # O(h^2) (not O(h), as the uncarried values would be); second derivatives are kept as they are
+    from parasurf.kernel import project
+    fg = _mug_face()[2]
+    u, v = _params(fg, 50, np.random.default_rng(2))
+    derivs = fg.derivatives(u, v, 2)
+    for h in (1e-3, 1e-4):
+        du, dv = np.full(50, h), np.full(50, -0.5 * h)
+        kept, has = np.empty((6, 50, 3)), np.zeros(50, dtype=bool)
+        project._keep_jet(kept, has, np.arange(50), derivs, du, dv, np.ones(50, dtype=bool))
+        fresh = fg.derivatives(u + du, v + dv, 2)
+        assert has.all()
+        for k in range(3):
+            scale = float(np.abs(fresh[k]).max())
+            error = float(np.abs(kept[k] - fresh[k]).max()) / scale
+            stale = float(np.abs(derivs[k] - fresh[k]).max()) / scale
+            assert error <= 1e3 * h * h and stale >= 10 * error, (k, h, error, stale)
+        for k in range(3, 6):
+            assert np.array_equal(kept[k], derivs[k])

@@ -69,6 +69,10 @@ class Feet:
         Largest |OCP distance - distance| over the subsample.
     local : LocalCheck
         How :func:`evaluate_feet` evaluated the feet (numpy, kernel, spot-checked).
+    jet, has_jet : (6, N, 3) ndarray, (N,) bool ndarray
+        The derivatives [S, S_U, S_V, S_UU, S_UV, S_VV] that :func:`bulk`'s projection already
+        has at a foot (``kernel.project.project``'s ``jet``), where ``has_jet``; (0, 0, 3) and
+        all False when none has.
     """
 
     faces: list
@@ -90,6 +94,8 @@ class Feet:
     closer: int = 0
     subsample_difference: float = 0.0
     local: kernel_local.LocalCheck = field(default_factory=kernel_local.LocalCheck)
+    jet: np.ndarray = field(default_factory=lambda: np.empty((6, 0, 3)))
+    has_jet: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=bool))
 
     def set_local(self, index: np.ndarray, local: kernel_distance.LocalProps) -> None:
         """Store the kernel's point, normal and curvature at the feet ``index``."""
@@ -125,6 +131,7 @@ def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: floa
     points, size, n = samples.points, samples.size, samples.points.shape[0]
     seeds = _seeds(samples, faces, face_param)
     feet = Feet(faces, np.full(n, -1), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.full(n, np.inf))
+    feet.has_jet = np.zeros(n, dtype=bool)
     order = [0] if len(faces) == 1 else np.argsort([float(np.min(kernel_project.box_distance(points, f.box)))
                                                      for f in faces])
     for k in order:
@@ -143,13 +150,22 @@ def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: floa
             if candidates.size == 0:
                 continue
             d, u, v, clip = _project_per_point(face, points[candidates])
+            jet, has_jet = None, np.zeros(candidates.size, dtype=bool)
         else:
             seed = None if seeds is None else (seeds[0][candidates], seeds[1][candidates])
-            u, v, d, clip, _ = kernel_project.project(face, points[candidates], seed, size)
+            u, v, d, clip, _, jet, has_jet = kernel_project.project(face, points[candidates], seed, size, jet=True)
         nearer = d < feet.distance[candidates]
         index = candidates[nearer]
         feet.distance[index], feet.face[index] = d[nearer], k
         feet.u[index], feet.v[index], feet.clipped[index] = u[nearer], v[nearer], clip[nearer]
+        feet.has_jet[index] = has_jet[nearer]
+        if jet is not None and np.any(has_jet[nearer]):
+            if feet.jet.shape[1] != n:
+                feet.jet = np.empty((6, n, 3))
+            if index.size == n:       # one face, every point: its arrays as they are
+                feet.jet = jet
+            else:
+                feet.jet[:, index] = jet[:, nearer]
     return feet
 
 
@@ -170,7 +186,8 @@ def evaluate_feet(feet: Feet, samples: Samples) -> Feet:
         # one face carries every foot: its arrays are taken as they are (copying them into fresh
         # arrays, the loop below with a slice, measured 13 ms more of the 256 x 256 sphere's 78 ms)
         k = int(used[0])
-        local = kernel_local.local_props(feet.faces[k], feet.u, feet.v, feet.distance, samples.size, feet.local, k)
+        local = kernel_local.local_props(feet.faces[k], feet.u, feet.v, feet.distance, samples.size, feet.local, k,
+                                         jet=_jet(feet, slice(None)))
         feet.points, feet.normals, feet.gaussian, feet.mean = local.points, local.normals, local.gaussian, local.mean
     else:
         feet.points, feet.normals = np.empty((n, 3)), np.full((n, 3), np.nan)
@@ -178,11 +195,20 @@ def evaluate_feet(feet: Feet, samples: Samples) -> Feet:
         for j in used:
             index = np.nonzero(feet.face == j)[0]
             feet.set_local(index, kernel_local.local_props(feet.faces[j], feet.u[index], feet.v[index],
-                                                           feet.distance[index], samples.size, feet.local, int(j)))
+                                                           feet.distance[index], samples.size, feet.local, int(j),
+                                                           jet=_jet(feet, index)))
     r = samples.points - feet.points
     feet.distance = np.sqrt(np.einsum("ij,ij->i", r, r))
     feet.shape_measured = np.zeros(n, dtype=bool)
     return feet
+
+
+def _jet(feet: Feet, index) -> tuple[np.ndarray, np.ndarray] | None:
+    """The projection's derivatives at the feet ``index`` and where they are had, or None."""
+    if feet.jet.shape[1] != feet.face.size:
+        return None
+    mask = feet.has_jet[index]
+    return (feet.jet[:, index], mask) if np.any(mask) else None
 
 
 def reproject(feet: Feet, samples: Samples, tolerances: Tolerances) -> Feet:

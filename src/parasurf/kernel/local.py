@@ -95,6 +95,20 @@ def _numpy_props(d: list[np.ndarray]) -> tuple[kernel_distance.LocalProps, np.nd
     return kernel_distance.LocalProps(s, normal, gaussian, mean), singular
 
 
+def _derivatives(face, u: np.ndarray, v: np.ndarray, jet) -> list[np.ndarray]:
+    """[S, S_u, S_v, S_uu, S_uv, S_vv] at the feet: the projection's where it has them, else evaluated."""
+    if jet is None:
+        return face.derivatives(u, v, 2)
+    have, mask = jet
+    if mask.all():
+        return list(have)
+    out = [x.copy() for x in have]
+    rest = np.nonzero(~mask)[0]
+    for x, y in zip(out, face.derivatives(u[rest], v[rest], 2)):
+        x[rest] = y
+    return out
+
+
 def _chosen(n: int, far: np.ndarray) -> np.ndarray:
     """Indices (into the face's feet) to verify: an even spread and the ``FARTHEST`` farthest."""
     spread = np.linspace(0, n - 1, min(SPREAD, n)).astype(int)
@@ -127,17 +141,20 @@ def _store(out: kernel_distance.LocalProps, index: np.ndarray, local: kernel_dis
 
 
 def local_props(face, u: np.ndarray, v: np.ndarray, far: np.ndarray, size: float, check: LocalCheck,
-                index: int = -1) -> kernel_distance.LocalProps:
+                index: int = -1, jet: tuple[np.ndarray, np.ndarray] | None = None) -> kernel_distance.LocalProps:
     """Point, normal, K and H of ``face`` (a FaceGeom, face ``index`` of the shape) at the feet (u, v).
 
     ``far`` (N,) ranks the feet for the spot check (their numpy distances); ``size`` is the part
-    size; ``check`` is updated with what was evaluated how (see the module docstring).
+    size; ``check`` is updated with what was evaluated how (see the module docstring). ``jet``,
+    the derivatives (6, N, 3) the projection already has at the feet where its mask (N,) is
+    True (``kernel.project.project``), spares evaluating those again; the spot check covers
+    them as it covers the rest.
     """
     n = u.shape[0]
     if face.evaluate is None:
         check.kernel += n
         return kernel_distance.local_props(face.surface, u, v)
-    mine, singular = _numpy_props(face.derivatives(u, v, 2))
+    mine, singular = _numpy_props(_derivatives(face, u, v, jet))
     regular = np.nonzero(~singular)[0]
     chosen = regular[_chosen(regular.size, far[regular])] if regular.size else regular
     if chosen.size:

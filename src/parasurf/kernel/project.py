@@ -143,8 +143,13 @@ def _closed_form(fg: FaceGeom, P: np.ndarray):
     return U, V, np.sqrt(np.einsum("ij,ij->i", r, r)), clipped, np.ones(P.shape[0], dtype=bool)
 
 
+#: a foot whose last Newton step moved at most this share of the part size keeps the derivatives
+#: of that step, carried to the foot to first order (see :func:`project`'s ``jet``)
+JET_STEP = 1e-12
+
+
 def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | None, size: float,
-            max_iter: int = 30):
+            max_iter: int = 30, jet: bool = False):
     """Foot-point parameters of points ``P`` (N, 3) on face ``fg`` (numpy only).
 
     Seeds closer than ``_SEED_DOUBT * size`` to their point are trusted; the others also try the
@@ -160,9 +165,18 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
         the face boundary, so ``dist`` is an upper bound of the distance to the face).
     converged : (N,) bool
         Newton converged (always True for closed-form feet).
+    jet : (6, N, 3) ndarray and (N,) bool, only when ``jet`` is True
+        [S, S_U, S_V, S_UU, S_UV, S_VV] at the feet where the mask is True: those whose last
+        Newton step was at most ``JET_STEP`` of ``size``, from that step's own evaluation
+        carried over the step to first order (the point and first derivatives; the error is
+        of the step's square, below 1e-24 of the size; the second derivatives are off by
+        the step times the third, 1e-12 of their scale at most). The caller need not evaluate
+        those feet again (the exact rebuild's seeded feet: all of them). Rows where the mask
+        is False are undefined.
     """
     if fg.foot is not None:
-        return _closed_form(fg, P)
+        found = _closed_form(fg, P)
+        return (*found, np.empty((6, P.shape[0], 3)), np.zeros(P.shape[0], dtype=bool)) if jet else found
     n = P.shape[0]
     if seeds is not None:
         U, V, _ = _wrap_clip(fg, np.asarray(seeds[0], float), np.asarray(seeds[1], float))
@@ -172,6 +186,9 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
     grid_pending = seeds is not None       # decided after the first iteration, from its residuals
     converged = np.zeros(n, dtype=bool)
     S_final = np.empty((n, 3))
+    kept = np.empty((6, n, 3)) if jet else None
+    has_jet = np.zeros(n, dtype=bool)
+    jet_tol = JET_STEP * max(size, 1e-300)
     active = np.arange(n)
     # Newton converges quadratically: after a step of length delta the error left is about
     # kappa delta^2 (kappa ~ 10 / size for a reasonable patch), so delta <= 1e-9 size leaves
@@ -202,12 +219,31 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
         S, Su, Sv = derivs[:3]
         S_final[active[done]] = (S + Su * step_u[:, None] + Sv * step_v[:, None])[done]
         converged[active[done]] = True
+        if kept is not None:
+            _keep_jet(kept, has_jet, active, derivs, step_u, step_v, done & (move <= jet_tol))
         active = np.concatenate([active[~done], restart])
     U, V, clipped = _wrap_clip(fg, U, V)
     rest = np.nonzero(~converged)[0]
     if rest.size:
         S_final[rest] = fg.derivatives(U[rest], V[rest], 0)[0]
-    return U, V, np.linalg.norm(P - S_final, axis=-1), clipped | _on_boundary(fg, U, V), converged
+    found = (U, V, np.linalg.norm(P - S_final, axis=-1), clipped | _on_boundary(fg, U, V), converged)
+    return (*found, kept, has_jet) if kept is not None else found
+
+
+def _keep_jet(kept: np.ndarray, has_jet: np.ndarray, active: np.ndarray, derivs, du: np.ndarray,
+              dv: np.ndarray, take: np.ndarray) -> None:
+    """Store in ``kept`` (6, N, 3) the derivatives at the feet ``active[take]``, carried over the
+    Newton step (du, dv) just taken to first order."""
+    if not np.any(take):
+        return
+    index = active[take]
+    S, Su, Sv, Suu, Suv, Svv = (x[take] for x in derivs)
+    a, b = du[take][:, None], dv[take][:, None]
+    kept[0, index] = S + Su * a + Sv * b
+    kept[1, index] = Su + Suu * a + Suv * b
+    kept[2, index] = Sv + Suv * a + Svv * b
+    kept[3, index], kept[4, index], kept[5, index] = Suu, Suv, Svv
+    has_jet[index] = True
 
 
 def normal_at(shape, point):
