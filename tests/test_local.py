@@ -173,3 +173,38 @@ def test_the_carried_derivatives_are_first_order_in_the_step():
             assert error <= 1e3 * h * h and stale >= 10 * error, (k, h, error, stale)
         for k in range(3, 6):
             assert np.array_equal(kept[k], derivs[k])
+        # some feet only (gathered), the others left alone
+        some = np.arange(50) % 3 == 0
+        part, has = np.full((6, 50, 3), np.nan), np.zeros(50, dtype=bool)
+        project._keep_jet(part, has, np.arange(50), derivs, du, dv, some)
+        assert np.array_equal(has, some) and np.isnan(part[:, ~some]).all()
+        assert np.array_equal(part[:, some], kept[:, some])
+
+
+@pytest.mark.parametrize("transposed", [False, True])
+def test_seeds_on_a_tensor_grid_are_evaluated_as_a_grid_with_the_same_feet(transposed, monkeypatch):
+    # seeds forming a grid (U major, or V major as a build whose U is the samples' v gives) take
+    # the first Newton step from the tensor-product evaluation: the feet are the pointwise ones
+    from parasurf.kernel import project
+    faces = [f for f in _faces() if f.kind == "bspline"] + [_mug_face()[2]]
+    for fg in faces:
+        umin, umax, vmin, vmax = fg.bounds
+        us, vs = np.linspace(umin, umax, 23), np.linspace(vmin, vmax, 17)
+        UU, VV = np.meshgrid(us, vs, indexing="xy" if transposed else "ij")
+        U0, V0 = UU.ravel(), VV.ravel()
+        size = float(np.linalg.norm(fg.box[1] - fg.box[0]))
+        # points off the face along its normal (10^-3 of the size): Newton has work to do
+        S, Su, Sv = fg.derivatives(U0, V0, 1)
+        n = np.cross(Su, Sv)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True) + 1e-300
+        points = S + 1e-3 * size * np.nan_to_num(n)
+        assert project._tensor_grid(U0, V0) is not None
+        grid = project.project(fg, points, (U0 + 1e-4, V0 - 1e-4), size, jet=True)
+        assert project._tensor_grid(U0 + 1e-4, V0 - 1e-4)[2] == transposed
+        monkeypatch.setattr(project, "_tensor_grid", lambda U, V: None)
+        pointwise = project.project(fg, points, (U0 + 1e-4, V0 - 1e-4), size, jet=True)
+        monkeypatch.undo()
+        for a, b in zip(grid[:5], pointwise[:5]):
+            assert np.allclose(a, b, rtol=0, atol=1e-12 * max(1.0, size)), fg.kind
+        assert np.array_equal(grid[6], pointwise[6])
+        assert np.allclose(grid[5][:, grid[6]], pointwise[5][:, grid[6]], rtol=0, atol=1e-12 * max(1.0, size))

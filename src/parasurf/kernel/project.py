@@ -184,6 +184,9 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
     else:
         U, V = _grid_seeds(fg, P)
     grid_pending = seeds is not None       # decided after the first iteration, from its residuals
+    # seeds on a tensor grid of the face (the samples' own, mapped by the build): the first
+    # evaluation the tensor-product way (the basis at nu + nv parameters, not at nu nv)
+    tensor = _tensor_grid(U, V) if seeds is not None and fg.grid is not None else None
     converged = np.zeros(n, dtype=bool)
     S_final = np.empty((n, 3))
     kept = np.empty((6, n, 3)) if jet else None
@@ -198,7 +201,8 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
         if active.size == 0:
             break
         u, v, p = U[active], V[active], P[active]
-        derivs = fg.derivatives(u, v, 2)
+        derivs = fg.derivatives(u, v, 2) if tensor is None else _on_grid(fg, *tensor)
+        tensor = None
         restart = np.empty(0, dtype=int)
         if grid_pending:
             grid_pending = False
@@ -230,11 +234,59 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
     return (*found, kept, has_jet) if kept is not None else found
 
 
+def _major_grid(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(a, b) when the parameters (A, B) (N,) are the grid a x b with A major (B running
+    fastest); else None."""
+    n = A.shape[0]
+    changes = np.nonzero(A[1:] != A[0])[0]
+    nb = int(changes[0]) + 1 if changes.size else n
+    if nb < 2 or n % nb or n // nb < 2:
+        return None
+    AA, BB = A.reshape(-1, nb), B.reshape(-1, nb)
+    if not (np.array_equal(AA, np.broadcast_to(AA[:, :1], AA.shape))
+            and np.array_equal(BB, np.broadcast_to(BB[:1], BB.shape))):
+        return None
+    return AA[:, 0].copy(), BB[0].copy()
+
+
+def _tensor_grid(U: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool] | None:
+    """(us, vs, transposed) when the points' parameters (N,) are the grid us x vs in U-major
+    order (transposed False) or V-major order (True: a build whose U is the samples' v); else None."""
+    if U.shape[0] < 4:
+        return None
+    found = _major_grid(U, V)
+    if found is not None:
+        return found[0], found[1], False
+    found = _major_grid(V, U)
+    return None if found is None else (found[1], found[0], True)
+
+
+def _on_grid(fg: FaceGeom, us: np.ndarray, vs: np.ndarray, transposed: bool) -> list[np.ndarray]:
+    """``fg.derivatives`` on the grid us x vs (:func:`grid_blocks`), U major or, ``transposed``, V major."""
+    from .evaluate import grid_blocks
+
+    blocks = [arrays for _, arrays in grid_blocks(fg, us, vs, 2)]
+    out = list(blocks[0]) if len(blocks) == 1 else [np.concatenate(parts) for parts in zip(*blocks)]
+    if transposed:
+        out = [np.ascontiguousarray(x.reshape(us.size, vs.size, 3).transpose(1, 0, 2)).reshape(-1, 3) for x in out]
+    return out
+
+
 def _keep_jet(kept: np.ndarray, has_jet: np.ndarray, active: np.ndarray, derivs, du: np.ndarray,
               dv: np.ndarray, take: np.ndarray) -> None:
     """Store in ``kept`` (6, N, 3) the derivatives at the feet ``active[take]``, carried over the
     Newton step (du, dv) just taken to first order."""
     if not np.any(take):
+        return
+    if take.all() and active.size == has_jet.size:     # every foot at once (in order): no gathers
+        S, Su, Sv, Suu, Suv, Svv = derivs
+        a, b = du[:, None], dv[:, None]
+        for out, x, y, z in ((kept[0], S, Su, Sv), (kept[1], Su, Suu, Suv), (kept[2], Sv, Suv, Svv)):
+            np.multiply(y, a, out=out)
+            out += x
+            out += z * b
+        kept[3], kept[4], kept[5] = Suu, Suv, Svv
+        has_jet[:] = True
         return
     index = active[take]
     S, Su, Sv, Suu, Suv, Svv = (x[take] for x in derivs)
