@@ -801,3 +801,27 @@ def test_a_wall_on_both_sides_is_checked_on_its_offset_sheets():
     _, _, inside = independent_distances(s, tube, (6, 6))
     # the surface itself is 0.25 inside the wall, but for its end circles on the annular end faces
     assert np.nanmax(d) <= 1e-9 * r.size and abs(np.nanmin(inside[1:-1]) - 0.25) <= 1e-9
+
+
+def test_a_revolved_face_is_refined_only_in_its_hard_spans(monkeypatch):
+    # the mug's profile turns sharply in its span [2, 3] (|C'| drops to 0.16): that span alone
+    # goes on to 8 and 16 panels, a few others to 4, the rest stop at the first doubling (2).
+    # The figures are those of 16 panels in every span.
+    from parasurf.analytic import quadrature
+    from parasurf.analytic.surfaces.mug import mug
+    fg = next(f for f in map(evaluate.face_geometry, evaluate.faces_of(build(mug()).shape.wrapped))
+              if f.kind == "revolution")
+    asked = []
+    real = evaluate._span_sums
+    monkeypatch.setattr(evaluate, "_span_sums", lambda *a: asked.append([(lo, p) for lo, _, p in a[3]]) or real(*a))
+    area, flux, vector = evaluate.face_integrals(fg)
+    m = evaluate.face_moments(fg)
+    assert [len(x) for x in asked[:2]] == [22, 22] and len(asked[2]) <= 6
+    assert [(lo, p) for x in asked[3:] for lo, p in x] == [(2.0, 8), (2.0, 16)]
+    umin, umax, vmin, vmax = fg.bounds
+    bu, bv = evaluate.face_breaks(fg)
+    ref = evaluate._face_sums(fg, quadrature.rule(umin, umax, bu, 2), quadrature.rule(vmin, vmax, bv, 16), m.centre)
+    size = float(np.linalg.norm(fg.box[1] - fg.box[0]))
+    assert abs(area - ref[0]) <= 1e-14 * ref[0]
+    assert np.abs(vector - ref[3:6]).max() <= 1e-14 * ref[0]
+    assert np.abs(m.square - ref[12:15]).max() <= 1e-14 * ref[0] * size ** 2

@@ -999,15 +999,104 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
                     and np.max(np.abs(new[12:] - old[12:])) <= scale * diagonal)
 
     start = tuple(exact or (1 if len(b) >= 3 else 2) for b, exact in zip((bu, bv), fg.exact))
-    cur, ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1), settled,
-                                fixed=tuple(e > 0 for e in fg.exact),
-                                max_nodes=max_nodes, max_points=max_points)
-    if not ok:
-        raise RuntimeError("face quadrature did not converge")
+    if sum(e > 0 for e in fg.exact) == 1:
+        # one direction exact: the other refined span by span (one hard span, the mug's rim,
+        # no longer doubles the 21 easy ones)
+        axis = 0 if fg.exact[1] else 1
+        fixed = (quadrature.rule(umin, umax, bu, start[0]) if axis == 1
+                 else quadrature.rule(vmin, vmax, bv, start[1]))
+        lo, hi, breaks = (umin, umax, bu) if axis == 0 else (vmin, vmax, bv)
+        limits = _Limits(converged, diagonal, max_nodes, max_points)
+        cur = _span_refined(fg, axis, fixed, [lo, *breaks, hi], start[axis], centre, limits)
+    else:
+        cur, ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1), settled,
+                                    fixed=tuple(e > 0 for e in fg.exact),
+                                    max_nodes=max_nodes, max_points=max_points)
+        if not ok:
+            raise RuntimeError("face quadrature did not converge")
     vec = cur[3:6].copy()
     out = (float(cur[0]), float(cur[1] + centre @ vec), vec)
     fg._moments = FaceMoments(centre.copy(), float(cur[0]), vec, cur[6:9].copy(), cur[9:12].copy(), cur[12:].copy())
     fg._integrals = out
+    return out
+
+
+@dataclass(frozen=True)
+class _Limits:
+    """What :func:`_span_refined` converges to and may spend (:func:`face_integrals`' own)."""
+
+    converged: float
+    diagonal: float
+    max_nodes: int
+    max_points: int
+
+    def within(self, change: np.ndarray, total: np.ndarray, share: float) -> bool:
+        """Whether a part's ``change`` of the 15 sums is within ``share`` of the tolerances on ``total``."""
+        c = self.converged * share
+        scale = c * max(total[2], abs(total[0]) * self.diagonal, 1e-300)
+        return bool(abs(change[0]) <= c * abs(total[0]) and abs(change[1]) <= scale
+                    and np.max(np.abs(change[6:12])) <= scale and np.max(np.abs(change[12:])) <= scale * self.diagonal)
+
+
+def _integrands(S: np.ndarray, Su: np.ndarray, Sv: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """The 15 integrands of :func:`_face_sums` at each point, (N, 15)."""
+    n = np.cross(Su, Sv)
+    d = S - centre
+    out = np.empty((S.shape[0], 15))
+    out[:, 0] = np.sqrt(np.einsum("ij,ij->i", n, n))
+    out[:, 1] = np.einsum("ij,ij->i", d, n)
+    np.abs(out[:, 1], out=out[:, 2])
+    out[:, 3:6] = n
+    np.multiply(d, out[:, :1], out=out[:, 6:9])
+    np.multiply(d, n, out=out[:, 9:12])
+    np.multiply(out[:, 9:12], d, out=out[:, 12:15])
+    return out
+
+
+def _span_sums(fg: FaceGeom, axis: int, fixed: tuple[np.ndarray, np.ndarray], pieces: list[tuple[float, float, int]],
+               centre: np.ndarray) -> np.ndarray:
+    """The 15 sums of :func:`_face_sums` of each piece (lo, hi, panels) of direction ``axis``
+    (0 = U), over the ``fixed`` rule (nodes, weights) in the other: (len(pieces), 15)."""
+    rules = [quadrature.rule(a, b, [], p) for a, b, p in pieces]
+    nodes, weights = np.concatenate([r[0] for r in rules]), np.concatenate([r[1] for r in rules])
+    starts = np.cumsum([0] + [r[0].size for r in rules[:-1]])
+    us, wu, vs, wv = (fixed[0], fixed[1], nodes, weights) if axis == 1 else (nodes, weights, fixed[0], fixed[1])
+    acc = np.zeros((nodes.size, 15))
+    for rows, (S, Su, Sv) in grid_blocks(fg, us, vs, 1):
+        q = _integrands(S, Su, Sv, centre).reshape(-1, vs.size, 15)
+        if axis == 1:    # sum the fixed U rows out, per V node
+            acc += np.einsum("i,ijk->jk", wu[rows], q)
+        else:            # sum the fixed V out, per U node
+            acc[rows] += np.einsum("j,ijk->ik", wv, q)
+    acc *= weights[:, None]
+    return np.add.reduceat(acc, starts, axis=0)
+
+
+def _span_refined(fg: FaceGeom, axis: int, fixed: tuple[np.ndarray, np.ndarray], edges: list[float], start: int,
+                  centre: np.ndarray, limits: _Limits) -> np.ndarray:
+    """The 15 sums over the face, direction ``axis`` refined span by span between ``edges``.
+
+    Every span starts with ``start`` panels; a span whose sums change by more than its share
+    (1 / spans) of :func:`face_integrals`' tolerances on the current total when its panels
+    double is doubled again. Raises RuntimeError when a direction would need more than
+    ``max_nodes`` nodes or an estimate more than ``max_points`` points.
+    """
+    lo, hi = np.array(edges[:-1]), np.array(edges[1:])
+    n = lo.size
+    panels = np.full(n, start)
+    sums = _span_sums(fg, axis, fixed, [(a, b, start) for a, b in zip(lo, hi)], centre)
+    todo = np.arange(n)
+    while todo.size:
+        trial = 2 * panels[todo]
+        nodes = quadrature.ORDER * int(panels.sum() + panels[todo].sum())
+        if nodes > limits.max_nodes or quadrature.ORDER * int(trial.sum()) * fixed[0].size > limits.max_points:
+            raise RuntimeError("face quadrature did not converge")
+        new = _span_sums(fg, axis, fixed, [(lo[j], hi[j], int(p)) for j, p in zip(todo, trial)], centre)
+        total = sums.sum(axis=0) - sums[todo].sum(axis=0) + new.sum(axis=0)
+        settled = np.array([limits.within(new[i] - sums[j], total, 1.0 / n) for i, j in enumerate(todo)])
+        sums[todo], panels[todo] = new, trial
+        todo = todo[~settled]
+    out: np.ndarray = sums.sum(axis=0)
     return out
 
 
