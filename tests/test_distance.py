@@ -72,3 +72,28 @@ def test_a_brep_that_bulges_over_the_surface_fails_on_distance():
     cylinder = cross_check(ps.Cylinder(5.0, 10.0), build(ps.Cylinder(5.1, 10.0), solid=True), samples=(8, 8),
                            solid=True)
     assert cylinder.max_distance == pytest.approx(0.1, abs=1e-9)
+
+
+def test_one_projection_for_many_points_finds_what_one_per_point_finds():
+    # GeomAPI_ProjectPointOnSurf initialised once and performed per point (its sampling kept)
+    # against a fresh projector per point, on a B-spline revolution and a B-spline patch
+    import parasurf as ps
+    from parasurf.analytic.surfaces.mug import mug
+    from parasurf.brep import build
+    from parasurf.kernel import distance, evaluate
+    net = np.stack(np.meshgrid(np.arange(5.0), np.arange(4.0), indexing="ij"), -1)
+    net = np.concatenate([net, np.sin(net[..., :1]) * np.cos(net[..., 1:])], -1)
+    rng = np.random.default_rng(11)
+    for surface in (mug(), ps.BSplineSurface(net, degree_u=3, degree_v=2)):
+        for fg in map(evaluate.face_geometry, evaluate.faces_of(build(surface).shape.wrapped)):
+            if fg.kind == "plane":
+                continue
+            umin, umax, vmin, vmax = fg.bounds
+            points = fg.derivatives(rng.uniform(umin, umax, 12), rng.uniform(vmin, vmax, 12), 0)[0]
+            points = points + rng.normal(scale=0.05, size=points.shape)
+            once = distance.SurfaceProjection(fg.surface, fg.bounds)
+            for p in points:
+                a, b = distance.project_on_face(fg.surface, fg.bounds, p), once(p)
+                assert (a is None) == (b is None)
+                if a is not None:
+                    assert abs(a[0] - b[0]) <= 1e-12 and abs(a[0] - fg.ocp_foot(p)[0]) <= 1e-12

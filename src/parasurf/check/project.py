@@ -121,7 +121,7 @@ def _seeds(samples: Samples, faces: list, face_param: Callable | None):
 
 def _project_per_point(face: evaluate.FaceGeom, points: np.ndarray):
     """(distance, U, V, clipped) of OCP's projection of each point; inf where OCP finds no foot."""
-    found = [kernel_distance.project_on_face(face.surface, face.bounds, p) or (np.inf, 0.0, 0.0) for p in points]
+    found = [face.ocp_foot(p) or (np.inf, 0.0, 0.0) for p in points]
     return (np.array([f[0] for f in found]), np.array([f[1] for f in found]), np.array([f[2] for f in found]),
             np.zeros(len(found), dtype=bool))
 
@@ -224,7 +224,7 @@ def reproject(feet: Feet, samples: Samples, tolerances: Tolerances) -> Feet:
             break
         feet.fallback += 1
         face = feet.faces[feet.face[i]]
-        found = kernel_distance.project_on_face(face.surface, face.bounds, samples.points[i])
+        found = face.ocp_foot(samples.points[i])
         if found is not None and found[0] < feet.distance[i]:
             feet.u[i], feet.v[i] = found[1], found[2]
             feet.set_local(np.array([i]), kernel_distance.local_props(face.surface, feet.u[i:i + 1], feet.v[i:i + 1]))
@@ -257,7 +257,7 @@ def subsample(feet: Feet, samples: Samples, tolerances: Tolerances) -> Feet:
     feet.subsample = int(chosen.size)
     for i in chosen:
         face = feet.faces[feet.face[i]]
-        found = kernel_distance.project_on_face(face.surface, face.bounds, samples.points[i])
+        found = face.ocp_foot(samples.points[i])
         if found is None:
             continue
         if found[0] < feet.distance[i] - tolerances.rounding * samples.size:

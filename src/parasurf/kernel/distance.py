@@ -24,7 +24,8 @@ from OCP.gp import gp_Pnt
 
 from . import convert, topo
 
-__all__ = ["LocalProps", "local_props", "project_on_face", "shape_distance", "FaceSetDistance", "face_distances"]
+__all__ = ["LocalProps", "local_props", "project_on_face", "SurfaceProjection", "shape_distance", "FaceSetDistance",
+           "face_distances"]
 
 #: resolution of ``GeomLProp_SLProps`` (its linear tolerance for "normal defined")
 _SLPROPS_RESOLUTION = 1e-12
@@ -79,12 +80,27 @@ def project_on_face(surface, bounds, point: np.ndarray) -> tuple[float, float, f
 
     Returns (distance, U, V) of the nearest solution, or None when OCP finds none.
     """
-    umin, umax, vmin, vmax = (float(x) for x in bounds)
-    projection = GeomAPI_ProjectPointOnSurf(_point(point), surface, umin, umax, vmin, vmax)
-    if projection.NbPoints() == 0:
-        return None
-    u, v = projection.LowerDistanceParameters()
-    return float(projection.LowerDistance()), float(u), float(v)
+    return SurfaceProjection(surface, bounds)(point)
+
+
+class SurfaceProjection:
+    """:func:`project_on_face` for many points on one surface: ``GeomAPI_ProjectPointOnSurf``
+    initialised once (its sampling of the surface kept between points: 16 points on the mug's
+    face 3.8 ms against 9.8 ms with one projector a point, the same figures)."""
+
+    def __init__(self, surface, bounds) -> None:
+        umin, umax, vmin, vmax = (float(x) for x in bounds)
+        self._projection = GeomAPI_ProjectPointOnSurf()
+        self._projection.Init(surface, umin, umax, vmin, vmax)
+
+    def __call__(self, point: np.ndarray) -> tuple[float, float, float] | None:
+        """(distance, U, V) of the nearest solution for one point (3,), or None when OCP finds none."""
+        projection = self._projection
+        projection.Perform(_point(point))
+        if projection.NbPoints() == 0:
+            return None
+        u, v = projection.LowerDistanceParameters()
+        return float(projection.LowerDistance()), float(u), float(v)
 
 
 def shape_distance(shape, point: np.ndarray) -> float:

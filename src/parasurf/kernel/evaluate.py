@@ -35,6 +35,7 @@ from OCP.GeomConvert import GeomConvert
 
 from ..analytic import basis, quadrature
 from . import convert, memo, topo
+from .distance import SurfaceProjection
 from .project import box_distance, project  # noqa: F401  # moved to kernel/project.py
 
 __all__ = ["FaceGeom", "FaceMoments", "face_geometry", "face_breaks", "face_integrals", "face_moments",
@@ -374,6 +375,7 @@ class FaceGeom:
     _grid: tuple | None = field(default=None, repr=False)
     _integrals: tuple | None = field(default=None, repr=False)
     _moments: FaceMoments | None = field(default=None, repr=False)
+    _projection: object = field(default=None, repr=False)
 
     def derivatives(self, u: np.ndarray, v: np.ndarray, nder: int) -> list[np.ndarray]:
         """``evaluate(u, v, nder)``: S and its derivatives at (N,) parameters, each (N, 3).
@@ -384,6 +386,14 @@ class FaceGeom:
         if self.evaluate is None:
             raise ValueError(f"no numpy evaluation of this {self.kind} face")
         return self.evaluate(u, v, nder)
+
+    def ocp_foot(self, point: np.ndarray) -> tuple[float, float, float] | None:
+        """OCP's unseeded projection of one point (3,) onto the face's surface within its bounds:
+        (distance, U, V) or None (``kernel.distance.SurfaceProjection``, made once per face)."""
+        if self._projection is None:
+            self._projection = SurfaceProjection(self.surface, self.bounds)
+        found: tuple[float, float, float] | None = self._projection(point)  # type: ignore[operator]
+        return found
 
     def foot_params(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``foot(points)``: closed-form foot-point parameters (U, V), each (N,), of (N, 3) points.
