@@ -812,8 +812,8 @@ def test_a_revolved_face_is_refined_only_in_its_hard_spans(monkeypatch):
     fg = next(f for f in map(evaluate.face_geometry, evaluate.faces_of(build(mug()).shape.wrapped))
               if f.kind == "revolution")
     asked = []
-    real = evaluate._span_sums
-    monkeypatch.setattr(evaluate, "_span_sums", lambda *a: asked.append([(lo, p) for lo, _, p in a[3]]) or real(*a))
+    real = evaluate._pair_sums      # (fg, U pieces, V pieces, centre): the V pieces asked for
+    monkeypatch.setattr(evaluate, "_pair_sums", lambda *a: asked.append([(lo, p) for lo, _, p in a[2]]) or real(*a))
     area, flux, vector = evaluate.face_integrals(fg)
     m = evaluate.face_moments(fg)
     assert [len(x) for x in asked[:2]] == [22, 22] and len(asked[2]) <= 6

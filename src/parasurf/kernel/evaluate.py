@@ -956,10 +956,11 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
 
     The flux about another centre c is ``flux - c . vector``. Composite 16-node Gauss-Legendre
     on panels aligned with the geometry's knots (one panel per span to start where there are
-    many spans, else two), each direction doubled in turn until the change is at most
-    ``converged`` times the integral of the absolute integrand (as
-    :func:`parasurf.analytic.measure.area`), and the moments of :func:`face_moments` have
-    settled to ``converged`` of area x size (x size). Valid as the face's integrals only when
+    many spans, else two), refined span by span (:func:`_spanwise`): in each direction in turn
+    the panels of every span whose row of span pairs still changes are doubled, until each
+    span's change is within its share of ``converged`` times the area and the integral of the
+    absolute flux integrand (as :func:`parasurf.analytic.measure.area`), and of the moments of
+    :func:`face_moments`, ``converged`` of area x size (x size). Valid as the face's integrals only when
     the face is not trimmed inside its UV rectangle (see :func:`is_untrimmed`). The flux is for
     the parametric normal S_U x S_V; the face orientation is the caller's. Cached on ``fg``.
     Raises RuntimeError when the node caps are reached.
@@ -994,36 +995,14 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     bv = sorted({x for x in bv + gv if vmin + ev < x < vmax - ev})
     centre = 0.5 * (fg.box[0] + fg.box[1])     # for conditioning; shifted back below
 
-    def est(pu, pv):
-        return _face_sums(fg, quadrature.rule(umin, umax, bu, pu), quadrature.rule(vmin, vmax, bv, pv), centre)
-
     # The flux's scale is its absolute integral, but never below area x size: on a planar face
     # through the centre the flux is 0 and its absolute integral is rounding noise (1e-10 of a
-    # 7.6e6 scale on the transition's triangles), which no refinement can beat.
+    # 7.6e6 scale on the transition's triangles), which no refinement can beat (_Limits.within).
     diagonal = float(np.linalg.norm(fg.box[1] - fg.box[0]))
-
-    def settled(old, new) -> bool:
-        area, scale = abs(new[0]), converged * max(new[2], abs(new[0]) * diagonal, 1e-300)
-        return bool(abs(new[0] - old[0]) <= converged * area and abs(new[1] - old[1]) <= scale
-                    and np.max(np.abs(new[6:12] - old[6:12])) <= scale
-                    and np.max(np.abs(new[12:] - old[12:])) <= scale * diagonal)
-
-    start = tuple(exact or (1 if len(b) >= 3 else 2) for b, exact in zip((bu, bv), fg.exact))
-    if sum(e > 0 for e in fg.exact) == 1:
-        # one direction exact: the other refined span by span (one hard span, the mug's rim,
-        # no longer doubles the 21 easy ones)
-        axis = 0 if fg.exact[1] else 1
-        fixed = (quadrature.rule(umin, umax, bu, start[0]) if axis == 1
-                 else quadrature.rule(vmin, vmax, bv, start[1]))
-        lo, hi, breaks = (umin, umax, bu) if axis == 0 else (vmin, vmax, bv)
-        limits = _Limits(converged, diagonal, max_nodes, max_points)
-        cur = _span_refined(fg, axis, fixed, [lo, *breaks, hi], start[axis], centre, limits)
-    else:
-        cur, ok = quadrature.refine(est, start, (len(bu) + 1, len(bv) + 1), settled,
-                                    fixed=tuple(e > 0 for e in fg.exact),
-                                    max_nodes=max_nodes, max_points=max_points)
-        if not ok:
-            raise RuntimeError("face quadrature did not converge")
+    start = (fg.exact[0] or (1 if len(bu) >= 3 else 2), fg.exact[1] or (1 if len(bv) >= 3 else 2))
+    # span by span: one hard span (the mug's rim) no longer doubles the easy ones
+    cur = _spanwise(fg, ([umin, *bu, umax], [vmin, *bv, vmax]), start, (fg.exact[0] > 0, fg.exact[1] > 0), centre,
+                    _Limits(converged, diagonal, max_nodes, max_points))
     vec = cur[3:6].copy()
     out = (float(cur[0]), float(cur[1] + centre @ vec), vec)
     fg._moments = FaceMoments(centre.copy(), float(cur[0]), vec, cur[6:9].copy(), cur[9:12].copy(), cur[12:].copy())
@@ -1033,12 +1012,13 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
 
 @dataclass(frozen=True)
 class _Limits:
-    """What :func:`_span_refined` converges to and may spend (:func:`face_integrals`' own)."""
+    """What :func:`_spanwise` converges to and may spend (:func:`face_integrals`' own)."""
 
     converged: float
     diagonal: float
     max_nodes: int
     max_points: int
+    max_evaluations: int = quadrature.DEFAULT_BUDGET.max_evaluations
 
     def within(self, change: np.ndarray, total: np.ndarray, share: float) -> bool:
         """Whether a part's ``change`` of the 15 sums is within ``share`` of the tolerances on ``total``."""
@@ -1063,50 +1043,69 @@ def _integrands(S: np.ndarray, Su: np.ndarray, Sv: np.ndarray, centre: np.ndarra
     return out
 
 
-def _span_sums(fg: FaceGeom, axis: int, fixed: tuple[np.ndarray, np.ndarray], pieces: list[tuple[float, float, int]],
+def _pair_sums(fg: FaceGeom, u_pieces: list[tuple[float, float, int]], v_pieces: list[tuple[float, float, int]],
                centre: np.ndarray) -> np.ndarray:
-    """The 15 sums of :func:`_face_sums` of each piece (lo, hi, panels) of direction ``axis``
-    (0 = U), over the ``fixed`` rule (nodes, weights) in the other: (len(pieces), 15)."""
-    rules = [quadrature.rule(a, b, [], p) for a, b, p in pieces]
-    nodes, weights = np.concatenate([r[0] for r in rules]), np.concatenate([r[1] for r in rules])
-    starts = np.cumsum([0] + [r[0].size for r in rules[:-1]])
-    us, wu, vs, wv = (fixed[0], fixed[1], nodes, weights) if axis == 1 else (nodes, weights, fixed[0], fixed[1])
-    acc = np.zeros((nodes.size, 15))
+    """The 15 sums of :func:`_face_sums` over each pair of pieces (lo, hi, panels) in U and V:
+    (len(u_pieces), len(v_pieces), 15), from one evaluation on the tensor grid of their nodes."""
+    def rules(pieces):
+        parts = [quadrature.rule(a, b, [], p) for a, b, p in pieces]
+        starts = np.cumsum([0] + [r[0].size for r in parts[:-1]])
+        return np.concatenate([r[0] for r in parts]), np.concatenate([r[1] for r in parts]), starts
+    (us, wu, su), (vs, wv, sv) = rules(u_pieces), rules(v_pieces)
+    rows_sums = np.empty((us.size, len(v_pieces), 15))
     for rows, (S, Su, Sv) in grid_blocks(fg, us, vs, 1):
         q = _integrands(S, Su, Sv, centre).reshape(-1, vs.size, 15)
-        if axis == 1:    # sum the fixed U rows out, per V node
-            acc += np.einsum("i,ijk->jk", wu[rows], q)
-        else:            # sum the fixed V out, per U node
-            acc[rows] += np.einsum("j,ijk->ik", wv, q)
-    acc *= weights[:, None]
-    return np.add.reduceat(acc, starts, axis=0)
+        q *= wv[None, :, None]
+        rows_sums[rows] = np.add.reduceat(q, sv, axis=1)
+    rows_sums *= wu[:, None, None]
+    out: np.ndarray = np.add.reduceat(rows_sums, su, axis=0)
+    return out
 
 
-def _span_refined(fg: FaceGeom, axis: int, fixed: tuple[np.ndarray, np.ndarray], edges: list[float], start: int,
-                  centre: np.ndarray, limits: _Limits) -> np.ndarray:
-    """The 15 sums over the face, direction ``axis`` refined span by span between ``edges``.
+def _spanwise(fg: FaceGeom, edges: tuple[list[float], list[float]], start: tuple[int, int], fixed: tuple[bool, bool],
+              centre: np.ndarray, limits: _Limits) -> np.ndarray:
+    """The 15 sums over the face, refined span by span: the integrals of :func:`face_integrals`.
 
-    Every span starts with ``start`` panels; a span whose sums change by more than its share
-    (1 / spans) of :func:`face_integrals`' tolerances on the current total when its panels
-    double is doubled again. Raises RuntimeError when a direction would need more than
-    ``max_nodes`` nodes or an estimate more than ``max_points`` points.
+    Every span of U and V (between ``edges``) starts with ``start`` panels. In turn per
+    direction, the spans not yet settled have their panels doubled; a span settles when the
+    sums of its row (column) of span pairs change by at most its share (1 / spans) of the
+    tolerances on the current total. A ``fixed`` direction is exact as it starts (see
+    :func:`face_integrals`). Raises RuntimeError when a direction would need more than
+    ``max_nodes`` nodes, an estimate more than ``max_points`` points, or all of them more
+    than the refinement budget's evaluations.
     """
-    lo, hi = np.array(edges[:-1]), np.array(edges[1:])
-    n = lo.size
-    panels = np.full(n, start)
-    sums = _span_sums(fg, axis, fixed, [(a, b, start) for a, b in zip(lo, hi)], centre)
-    todo = np.arange(n)
-    while todo.size:
-        trial = 2 * panels[todo]
-        nodes = quadrature.ORDER * int(panels.sum() + panels[todo].sum())
-        if nodes > limits.max_nodes or quadrature.ORDER * int(trial.sum()) * fixed[0].size > limits.max_points:
-            raise RuntimeError("face quadrature did not converge")
-        new = _span_sums(fg, axis, fixed, [(lo[j], hi[j], int(p)) for j, p in zip(todo, trial)], centre)
-        total = sums.sum(axis=0) - sums[todo].sum(axis=0) + new.sum(axis=0)
-        settled = np.array([limits.within(new[i] - sums[j], total, 1.0 / n) for i, j in enumerate(todo)])
-        sums[todo], panels[todo] = new, trial
-        todo = todo[~settled]
-    out: np.ndarray = sums.sum(axis=0)
+    panels = [np.full(len(e) - 1, s) for e, s in zip(edges, start)]
+    every = [np.arange(len(e) - 1) for e in edges]
+
+    def pieces(axis: int, which: np.ndarray, counts: np.ndarray) -> list[tuple[float, float, int]]:
+        return [(edges[axis][j], edges[axis][j + 1], int(p)) for j, p in zip(which, counts)]
+    sums = _pair_sums(fg, pieces(0, every[0], panels[0]), pieces(1, every[1], panels[1]), centre)
+    spent = quadrature.ORDER ** 2 * int(panels[0].sum() * panels[1].sum())
+    todo = [np.empty(0, dtype=int) if fixed[k] else every[k] for k in (0, 1)]
+    while todo[0].size or todo[1].size:
+        for axis in (0, 1):
+            which, other = todo[axis], 1 - axis
+            if not which.size:
+                continue
+            trial = 2 * panels[axis][which]
+            nodes = quadrature.ORDER * int(panels[axis].sum() - panels[axis][which].sum() + trial.sum())
+            points = quadrature.ORDER ** 2 * int(trial.sum() * panels[other].sum())
+            spent += points
+            if nodes > limits.max_nodes or points > limits.max_points or spent > limits.max_evaluations:
+                raise RuntimeError("face quadrature did not converge")
+            mine, theirs = pieces(axis, which, trial), pieces(other, every[other], panels[other])
+            new = _pair_sums(fg, mine, theirs, centre) if axis == 0 else _pair_sums(fg, theirs, mine, centre)
+            old = sums[which] if axis == 0 else sums[:, which]
+            total = sums.sum(axis=(0, 1)) - old.sum(axis=(0, 1)) + new.sum(axis=(0, 1))
+            change = np.abs(new - old).sum(axis=other)          # per span of this direction
+            settled = np.array([limits.within(c, total, 1.0 / len(every[axis])) for c in change])
+            if axis == 0:
+                sums[which] = new
+            else:
+                sums[:, which] = new
+            panels[axis][which] = trial
+            todo[axis] = which[~settled]
+    out: np.ndarray = sums.sum(axis=(0, 1))
     return out
 
 
