@@ -166,6 +166,22 @@ def matrix_form_point(tng: Any, phi: Any, placement: Any = None) -> FloatArray:
     return out
 
 
+def _turn_grid(a: FloatArray | None, r: FloatArray, b: FloatArray, c: FloatArray, s: FloatArray) -> FloatArray:
+    """a + c r + s b on the grid: (nt, 3) profile parts by (nphi,) factors, (nt, nphi, 3).
+
+    Component by component (each a contiguous (nt, nphi) product): the broadcast of (nt, 1, 3)
+    by (1, nphi, 1) runs inner loops of length 3, 6x slower at 256 x 256.
+    """
+    out = np.empty((r.shape[0], c.shape[0], 3))
+    for k in range(3):
+        col = out[:, :, k]
+        np.multiply(r[:, k, None], c[None, :], out=col)
+        col += b[:, k, None] * s[None, :]
+        if a is not None:
+            col += a[:, k, None]
+    return out
+
+
 class Revolution(Surface):
     """Surface of revolution Q(t, phi): ``profile`` turned right-handed by phi about an axis.
 
@@ -328,9 +344,7 @@ class Revolution(Surface):
 
     def _grid(self, ts: FloatArray, phis: FloatArray) -> FloatArray:
         base, r, b = self._split_point(self.profile._evaluate(ts))
-        c = np.cos(phis)[None, :, None]
-        s = np.sin(phis)[None, :, None]
-        return base[:, None, :] + r[:, None, :] * c + b[:, None, :] * s
+        return _turn_grid(base, r, b, np.cos(phis), np.sin(phis))
 
     @staticmethod
     def _assemble(p0: Split, p1: Split, p2: Split, c: FloatArray, s: FloatArray) -> Derivatives:
@@ -362,18 +376,19 @@ class Revolution(Surface):
         return self._assemble(p0, p1, p2, np.cos(phi)[..., None], np.sin(phi)[..., None])
 
     def _grid_derivatives(self, ts: FloatArray, phis: FloatArray) -> Derivatives:
+        """Eq. 6-11 / 6-12 on the grid, as :meth:`_assemble` does pointwise, component by component."""
         prof = self.profile
-
-        def col(parts: Split) -> Split:
-            a, r, b = parts
-            return a[:, None, :], r[:, None, :], b[:, None, :]
-
-        p0 = col(self._split_point(prof._evaluate(ts)))
-        p1 = col(self._split_vector(prof._derivative(ts, 1)))
-        p2 = col(self._split_vector(prof._derivative(ts, 2)))
-        shape = (len(ts), len(phis), 3)
-        d = self._assemble(p0, p1, p2, np.cos(phis)[None, :, None], np.sin(phis)[None, :, None])
-        return Derivatives(*(x if x.shape == shape else np.broadcast_to(x, shape).copy() for x in d))
+        _, r0, b0 = self._split_point(prof._evaluate(ts))
+        a1, r1, b1 = self._split_vector(prof._derivative(ts, 1))
+        a2, r2, b2 = self._split_vector(prof._derivative(ts, 2))
+        c, s = np.cos(phis), np.sin(phis)
+        return Derivatives(
+            Qu=_turn_grid(a1, r1, b1, c, s),
+            Qv=_turn_grid(None, b0, r0, c, -s),
+            Quu=_turn_grid(a2, r2, b2, c, s),
+            Quv=_turn_grid(None, b1, r1, c, -s),
+            Qvv=_turn_grid(None, r0, b0, -c, -s),
+        )
 
     def __repr__(self) -> str:
         return (f"{type(self).__name__}({self.profile!r}, axis_point={self.axis_point.tolist()}, "
