@@ -120,3 +120,43 @@ def test_issue_12_extreme_rational_weights_return_within_the_budget(monkeypatch)
     assert _Counting.points <= budget.max_evaluations
     messages = [str(c.message) for c in caught if issubclass(c.category, RuntimeWarning)]
     assert any("did not converge" in m and "reached" in m for m in messages)
+
+
+def test_refine_spans_refines_the_hard_span_alone():
+    # f(u, v) = (1 + v) / ((u - 2.5)^2 + 0.1^2) on [0, 10] x [0, 1], spans of length 1 in u:
+    # the peak at u = 2.5 makes span [2, 3] hard; the integral is 1.5 (atan(75) + atan(25)) / 0.1
+    from parasurf.analytic.quadrature import refine_spans, rule
+
+    asked = []
+
+    def pair_sums(u_pieces, v_pieces):
+        asked.append([(lo, p) for lo, _, p in u_pieces] if len(u_pieces) < 10 else None)
+        out = np.empty((len(u_pieces), len(v_pieces), 2))
+        for i, (a, b, p) in enumerate(u_pieces):
+            us, wu = rule(a, b, [], p)
+            for j, (c, d, q) in enumerate(v_pieces):
+                vs, wv = rule(c, d, [], q)
+                f = (1 + vs[None, :]) / ((us[:, None] - 2.5) ** 2 + 0.01)
+                out[i, j] = wu @ f @ wv, wu @ np.abs(f) @ wv
+        return out
+
+    def within(change, total, share):
+        return abs(change[0]) <= 1e-14 * share * total[1]
+
+    total, conv = refine_spans(pair_sums, (np.arange(11.0), [0.0, 1.0]), (1, 1), within)
+    exact = 1.5 * (math.atan(75.0) + math.atan(25.0)) / 0.1
+    assert conv and abs(total[0] - exact) <= 1e-13 * exact
+    deeper = [x for x in asked if x is not None]      # the rows refined past the first doubling
+    assert deeper and all({lo for lo, _ in x} <= {1.0, 2.0, 3.0} for x in deeper)
+    assert max(p for x in deeper for _, p in x) >= 8
+
+
+def test_refine_spans_stops_at_its_budget():
+    from parasurf.analytic.quadrature import Budget, refine_spans
+
+    def pair_sums(u_pieces, v_pieces):                 # never settles: changes by 1 each time
+        return np.full((len(u_pieces), len(v_pieces), 1), float(len(pair_sums.calls.append(1) or pair_sums.calls)))
+    pair_sums.calls = []
+    total, conv = refine_spans(pair_sums, ([0.0, 1.0], [0.0, 1.0]), (1, 1), lambda c, t, s: False,
+                               budget=Budget(max_nodes=64, max_points=1 << 20, max_evaluations=1 << 24))
+    assert not conv and conv.exhausted == "max_nodes" and np.isfinite(total).all()

@@ -21,7 +21,7 @@ import numpy as np
 from . import _validate as V
 from ._types import FloatArray
 from .base import Derivatives, Surface, TransformedSurface
-from .quadrature import Budget, fit_start, graded_breaks, interior_breaks, refine, rule
+from .quadrature import Budget, Piece, fit_start, graded_breaks, interior_breaks, refine, refine_spans, rule
 from .surfaces.revolution import Revolution
 
 __all__ = ["area", "volume", "is_closed"]
@@ -100,13 +100,37 @@ def _integrate(surface: Surface, integrand: Integrand, n: Any) -> float:
 
     if fixed is not None:
         return estimate(*fixed)[0]
-    # relative to the integral of |f|, so that an integral that cancels to ~0 converges too
-    (total, _), conv = refine(estimate, start, (len(bu) + 1, len(bv) + 1),
-                              lambda old, new: abs(new[0] - old[0]) <= CONVERGED * max(new[1], 1e-300),
-                              budget=BUDGET, change=lambda old, new: abs(new[0] - old[0]))
+
+    def pair_sums(u_pieces: list[Piece], v_pieces: list[Piece]) -> FloatArray:
+        return _pair_sums(surface, integrand, u_pieces, v_pieces)
+
+    # span by span; relative to the integral of |f|, so that an integral that cancels to ~0 converges too
+    def within(change: FloatArray, total: FloatArray, share: float) -> bool:
+        return bool(abs(change[0]) <= CONVERGED * share * max(total[1], 1e-300))
+
+    sums, conv = refine_spans(pair_sums, ([u0, *bu, u1], [v0, *bv, v1]), start, within, budget=BUDGET)
     if not conv:
         _warn_unconverged("the surface quadrature", conv.error, conv.exhausted)
-    return total
+    return float(sums[0])
+
+
+def _pair_sums(surface: Surface, integrand: Integrand, u_pieces: list[Piece], v_pieces: list[Piece]) -> FloatArray:
+    """[∬ f, ∬ |f|] over every pair of pieces (lo, hi, panels) in u and v: (len(u_pieces), len(v_pieces), 2)."""
+    def rules(pieces: list[Piece]) -> tuple[FloatArray, FloatArray, Any]:
+        parts = [rule(a, b, [], p) for a, b, p in pieces]
+        starts = np.cumsum([0] + [r[0].size for r in parts[:-1]])
+        return np.concatenate([r[0] for r in parts]), np.concatenate([r[1] for r in parts]), starts
+    (us, wu, su), (vs, wv, sv) = rules(u_pieces), rules(v_pieces)
+    rows = np.empty((us.size, len(v_pieces), 2))
+    step = max(1, _CHUNK // vs.size)        # rows per block: memory stays bounded
+    for i in range(0, us.size, step):
+        block = slice(i, i + step)
+        f = integrand(surface.grid(us[block], vs), surface.grid_derivatives(us[block], vs)) * wv
+        rows[block, :, 0] = np.add.reduceat(f, sv, axis=1)
+        rows[block, :, 1] = np.add.reduceat(np.abs(f), sv, axis=1)
+    rows *= wu[:, None, None]
+    out: FloatArray = np.add.reduceat(rows, su, axis=0)
+    return out
 
 
 def _check_surface(surface: object) -> Surface:

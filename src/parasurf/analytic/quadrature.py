@@ -17,10 +17,10 @@ from typing import TypeVar
 
 import numpy as np
 
-from ._types import BoolArray, FloatArray
+from ._types import BoolArray, FloatArray, IndexArray
 
 __all__ = ["ORDER", "Budget", "DEFAULT_BUDGET", "Convergence", "rule", "graded_breaks", "fit_breaks", "fit_start",
-           "refine", "interior_breaks"]
+           "refine", "refine_spans", "interior_breaks"]
 
 #: Gauss-Legendre nodes per panel (exact for polynomials of degree 2 ORDER - 1 per panel)
 ORDER = 16
@@ -301,3 +301,75 @@ def refine(estimate: Callable[..., T], start: Sequence[int], spans: Sequence[int
             error = change(cur, new) if change is not None else math.nan
             panels, cur = trial, new
     return cur, Convergence(True, error, count, spent)
+
+
+Piece = tuple[float, float, int]
+
+
+def refine_spans(pair_sums: Callable[[list[Piece], list[Piece]], FloatArray], edges: Sequence[Sequence[float]],
+                 start: Sequence[int], within: Callable[[FloatArray, FloatArray, float], bool], *,
+                 fixed: Sequence[bool] = (False, False),
+                 budget: Budget = DEFAULT_BUDGET) -> tuple[FloatArray, Convergence]:
+    """Sums over a rectangle refined span by span: :func:`refine` for integrands hard in a few spans.
+
+    Every span of U and V (between ``edges``) starts with ``start`` panels. In turn per
+    direction, the spans not yet settled have their panels doubled; a span settles when the
+    sums of its row (column) of span pairs change by at most its share (1 / spans) of the
+    caller's tolerance, ``within(change, total, share)`` with ``change`` the summed absolute
+    changes of that row and ``total`` the current total. A ``fixed`` direction is exact as it
+    starts. One hard span (a sharp turn of a profile) no longer doubles the easy ones.
+
+    Parameters
+    ----------
+    pair_sums : callable
+        ``pair_sums(u_pieces, v_pieces)``, each a list of (lo, hi, panels): the sums (any
+        number k of them) over every pair of pieces, (len(u_pieces), len(v_pieces), k).
+    edges : (sequence of float, sequence of float)
+        Span edges per direction, the ends included.
+    start : (int, int)
+    within : callable
+    fixed : (bool, bool)
+    budget : Budget
+        Nodes per direction, points of one evaluation, points of all.
+
+    Returns
+    -------
+    (ndarray (k,), Convergence)
+        The total over all span pairs and how the refinement ended (the finest total when a
+        limit of ``budget`` stopped it).
+    """
+    panels = [np.full(len(e) - 1, s) for e, s in zip(edges, start)]
+    every = [np.arange(len(e) - 1) for e in edges]
+
+    def pieces(axis: int, which: IndexArray, counts: IndexArray) -> list[Piece]:
+        return [(float(edges[axis][j]), float(edges[axis][j + 1]), int(p)) for j, p in zip(which, counts)]
+    sums = pair_sums(pieces(0, every[0], panels[0]), pieces(1, every[1], panels[1]))
+    spent, count, error = ORDER * ORDER * int(panels[0].sum() * panels[1].sum()), 1, math.nan
+    todo = [np.empty(0, dtype=int) if fixed[k] else every[k] for k in (0, 1)]
+    while todo[0].size or todo[1].size:
+        for axis in (0, 1):
+            which, other = todo[axis], 1 - axis
+            if not which.size:
+                continue
+            trial = 2 * panels[axis][which]
+            nodes = ORDER * int(panels[axis].sum() - panels[axis][which].sum() + trial.sum())
+            points = ORDER * ORDER * int(trial.sum() * panels[other].sum())
+            limit = ("max_nodes" if nodes > budget.max_nodes else "max_points" if points > budget.max_points
+                     else "max_evaluations" if spent + points > budget.max_evaluations else "")
+            if limit:
+                return sums.sum(axis=(0, 1)), Convergence(False, error, count, spent, limit)
+            spent, count = spent + points, count + 1
+            mine, theirs = pieces(axis, which, trial), pieces(other, every[other], panels[other])
+            new = pair_sums(mine, theirs) if axis == 0 else pair_sums(theirs, mine)
+            old = sums[which] if axis == 0 else sums[:, which]
+            total = sums.sum(axis=(0, 1)) - old.sum(axis=(0, 1)) + new.sum(axis=(0, 1))
+            change = np.abs(new - old).sum(axis=other)          # per span of this direction
+            error = float(np.abs(change).sum(axis=0).max())
+            settled = np.array([within(c, total, 1.0 / len(every[axis])) for c in change], dtype=bool)
+            if axis == 0:
+                sums[which] = new
+            else:
+                sums[:, which] = new
+            panels[axis][which] = trial
+            todo[axis] = which[~settled]
+    return sums.sum(axis=(0, 1)), Convergence(True, error, count, spent)

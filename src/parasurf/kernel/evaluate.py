@@ -1064,48 +1064,15 @@ def _pair_sums(fg: FaceGeom, u_pieces: list[tuple[float, float, int]], v_pieces:
 
 def _spanwise(fg: FaceGeom, edges: tuple[list[float], list[float]], start: tuple[int, int], fixed: tuple[bool, bool],
               centre: np.ndarray, limits: _Limits) -> np.ndarray:
-    """The 15 sums over the face, refined span by span: the integrals of :func:`face_integrals`.
-
-    Every span of U and V (between ``edges``) starts with ``start`` panels. In turn per
-    direction, the spans not yet settled have their panels doubled; a span settles when the
-    sums of its row (column) of span pairs change by at most its share (1 / spans) of the
-    tolerances on the current total. A ``fixed`` direction is exact as it starts (see
-    :func:`face_integrals`). Raises RuntimeError when a direction would need more than
-    ``max_nodes`` nodes, an estimate more than ``max_points`` points, or all of them more
-    than the refinement budget's evaluations.
+    """The 15 sums over the face, refined span by span (:func:`parasurf.analytic.quadrature.refine_spans`
+    with :func:`_pair_sums` and :meth:`_Limits.within`): the integrals of :func:`face_integrals`.
+    A ``fixed`` direction is exact as it starts. Raises RuntimeError when the limits are reached.
     """
-    panels = [np.full(len(e) - 1, s) for e, s in zip(edges, start)]
-    every = [np.arange(len(e) - 1) for e in edges]
-
-    def pieces(axis: int, which: np.ndarray, counts: np.ndarray) -> list[tuple[float, float, int]]:
-        return [(edges[axis][j], edges[axis][j + 1], int(p)) for j, p in zip(which, counts)]
-    sums = _pair_sums(fg, pieces(0, every[0], panels[0]), pieces(1, every[1], panels[1]), centre)
-    spent = quadrature.ORDER ** 2 * int(panels[0].sum() * panels[1].sum())
-    todo = [np.empty(0, dtype=int) if fixed[k] else every[k] for k in (0, 1)]
-    while todo[0].size or todo[1].size:
-        for axis in (0, 1):
-            which, other = todo[axis], 1 - axis
-            if not which.size:
-                continue
-            trial = 2 * panels[axis][which]
-            nodes = quadrature.ORDER * int(panels[axis].sum() - panels[axis][which].sum() + trial.sum())
-            points = quadrature.ORDER ** 2 * int(trial.sum() * panels[other].sum())
-            spent += points
-            if nodes > limits.max_nodes or points > limits.max_points or spent > limits.max_evaluations:
-                raise RuntimeError("face quadrature did not converge")
-            mine, theirs = pieces(axis, which, trial), pieces(other, every[other], panels[other])
-            new = _pair_sums(fg, mine, theirs, centre) if axis == 0 else _pair_sums(fg, theirs, mine, centre)
-            old = sums[which] if axis == 0 else sums[:, which]
-            total = sums.sum(axis=(0, 1)) - old.sum(axis=(0, 1)) + new.sum(axis=(0, 1))
-            change = np.abs(new - old).sum(axis=other)          # per span of this direction
-            settled = np.array([limits.within(c, total, 1.0 / len(every[axis])) for c in change])
-            if axis == 0:
-                sums[which] = new
-            else:
-                sums[:, which] = new
-            panels[axis][which] = trial
-            todo[axis] = which[~settled]
-    out: np.ndarray = sums.sum(axis=(0, 1))
+    budget = quadrature.Budget(limits.max_nodes, limits.max_points, limits.max_evaluations)
+    out, conv = quadrature.refine_spans(lambda up, vp: _pair_sums(fg, up, vp, centre), edges, start, limits.within,
+                                        fixed=fixed, budget=budget)
+    if not conv:
+        raise RuntimeError("face quadrature did not converge")
     return out
 
 
