@@ -14,6 +14,7 @@ Derivatives per Eq. 6-11 / 6-12. The text's matrix form is offered too (:func:`s
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -163,6 +164,15 @@ def matrix_form_point(tng: Any, phi: Any, placement: Any = None) -> FloatArray:
     if placement is not None:
         q = q @ V.matrix4("placement", placement)
     out: FloatArray = q
+    return out
+
+
+def _turn_points(a: FloatArray | None, r: FloatArray, b: FloatArray, c: FloatArray, s: FloatArray) -> FloatArray:
+    """a + c r + s b pointwise (r * c already has the full shape: r and b share theirs), in place."""
+    out = r * c
+    out += b * s
+    if a is not None:
+        out += a
     return out
 
 
@@ -347,19 +357,13 @@ class Revolution(Surface):
         return _turn_grid(base, r, b, np.cos(phis), np.sin(phis))
 
     @staticmethod
-    def _assemble(p0: Split, p1: Split, p2: Split, c: FloatArray, s: FloatArray) -> Derivatives:
-        """Eq. 6-11 / 6-12 from the split profile point (p0), first (p1) and second (p2) derivatives."""
+    def _assemble(p0: Split, p1: Split, p2: Split, c: FloatArray, s: FloatArray,
+                  turn: Callable[..., FloatArray] = _turn_points) -> Derivatives:
+        """Eq. 6-11 / 6-12 from the split profile point (p0), first (p1) and second (p2)
+        derivatives; ``turn(a, r, b, c, s)`` is a + c r + s b (pointwise, or on the grid)."""
         _, r0, b0 = p0
         a1, r1, b1 = p1
         a2, r2, b2 = p2
-
-        def turn(a: FloatArray | None, r: FloatArray, b: FloatArray, cr: FloatArray, sb: FloatArray) -> FloatArray:
-            # a + cr r + sb b in place (r * cr already has the full shape: r and b share theirs)
-            out = r * cr
-            out += b * sb
-            if a is not None:
-                out += a
-            return out
         return Derivatives(
             Qu=turn(a1, r1, b1, c, s),
             Qv=turn(None, b0, r0, c, -s),
@@ -376,19 +380,11 @@ class Revolution(Surface):
         return self._assemble(p0, p1, p2, np.cos(phi)[..., None], np.sin(phi)[..., None])
 
     def _grid_derivatives(self, ts: FloatArray, phis: FloatArray) -> Derivatives:
-        """Eq. 6-11 / 6-12 on the grid, as :meth:`_assemble` does pointwise, component by component."""
         prof = self.profile
-        _, r0, b0 = self._split_point(prof._evaluate(ts))
-        a1, r1, b1 = self._split_vector(prof._derivative(ts, 1))
-        a2, r2, b2 = self._split_vector(prof._derivative(ts, 2))
-        c, s = np.cos(phis), np.sin(phis)
-        return Derivatives(
-            Qu=_turn_grid(a1, r1, b1, c, s),
-            Qv=_turn_grid(None, b0, r0, c, -s),
-            Quu=_turn_grid(a2, r2, b2, c, s),
-            Quv=_turn_grid(None, b1, r1, c, -s),
-            Qvv=_turn_grid(None, r0, b0, -c, -s),
-        )
+        p0 = self._split_point(prof._evaluate(ts))
+        p1 = self._split_vector(prof._derivative(ts, 1))
+        p2 = self._split_vector(prof._derivative(ts, 2))
+        return self._assemble(p0, p1, p2, np.cos(phis), np.sin(phis), _turn_grid)
 
     def __repr__(self) -> str:
         return (f"{type(self).__name__}({self.profile!r}, axis_point={self.axis_point.tolist()}, "
