@@ -32,9 +32,11 @@ Measured (2 shared cores, load 0.8; see ``out/bench.json`` for the latest run): 
 form 0.9 ms against OCP 40 ms; bicubic B-spline seeded 16 ms against OCP 4.7 s extrapolated
 (300x), unseeded 58 ms; mug seeded 7.6 ms against OCP 5.9 s (770x), unseeded 37 ms; point,
 normal, K, H at the feet 3.2 / 14 / 7.2 ms against GeomLProp's 45-50 ms (14x / 3.5x / 6.3x).
-Whole cross_check 256 x 256: sphere 1.19 us/sample (PASS), mug 5.1 and B-spline 5.1 us/sample
-(FAIL; 3.1 and 3.6 without the per-part figures: the Newton projection and the pointwise
-B-spline evaluation with second derivatives dominate). Agreement with OCP 1.5-3e-16 of the size.
+Whole cross_check 256 x 256 (load 0.5, 2026-12-24): sphere 1.07 us/sample (PASS), mug 2.04 and
+B-spline 2.68 us/sample (FAIL; 1.58 and 1.29 without the per-part figures: on the B-spline the
+B-rep and analytic area quadratures and GProp's plain figure beside them are 1.4 us of the 2.68).
+On a host running at half speed the same day: 1.89, 3.55 and 5.14. Agreement with OCP 1.6-2.9e-16
+of the size.
 """
 from __future__ import annotations
 
