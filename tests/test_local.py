@@ -146,6 +146,10 @@ def test_cross_check_figures_do_not_depend_on_reusing_the_projections_derivative
     reused = cross_check(surface, made, samples=(60, 50))
     monkeypatch.setattr(project, "JET_STEP", -1.0)       # no foot keeps its step's derivatives
     fresh = cross_check(surface, made, samples=(60, 50))
+    monkeypatch.setattr(project, "JET_STEP", 1e-12)
+    monkeypatch.setattr(project, "JET_MAX_POINTS", 100)  # too many points to keep them
+    many = cross_check(surface, made, samples=(60, 50))
+    assert many.max_distance == fresh.max_distance and many.counts == fresh.counts
     assert reused.passed and fresh.passed
     for name in ("max_distance", "max_normal_angle", "max_curvature_error"):
         a, b = getattr(reused, name), getattr(fresh, name)

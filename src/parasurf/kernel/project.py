@@ -146,6 +146,8 @@ def _closed_form(fg: FaceGeom, P: np.ndarray):
 #: a foot whose last Newton step moved at most this share of the part size keeps the derivatives
 #: of that step, carried to the foot to first order (see :func:`project`'s ``jet``)
 JET_STEP = 1e-12
+#: at most this many points keep them (6 x 3 doubles each: 38 MB here); more evaluate again
+JET_MAX_POINTS = 1 << 18
 
 
 def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | None, size: float,
@@ -172,7 +174,7 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
         of the step's square, below 1e-24 of the size; the second derivatives are off by
         the step times the third, 1e-12 of their scale at most). The caller need not evaluate
         those feet again (the exact rebuild's seeded feet: all of them). Rows where the mask
-        is False are undefined.
+        is False are undefined; all are False beyond ``JET_MAX_POINTS`` points.
     """
     if fg.foot is not None:
         found = _closed_form(fg, P)
@@ -189,7 +191,7 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
     tensor = _tensor_grid(U, V) if seeds is not None and fg.grid is not None else None
     converged = np.zeros(n, dtype=bool)
     S_final = np.empty((n, 3))
-    kept = np.empty((6, n, 3)) if jet else None
+    kept = np.empty((6, n, 3)) if jet and n <= JET_MAX_POINTS else None
     has_jet = np.zeros(n, dtype=bool)
     jet_tol = JET_STEP * max(size, 1e-300)
     active = np.arange(n)
@@ -231,7 +233,9 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
     if rest.size:
         S_final[rest] = fg.derivatives(U[rest], V[rest], 0)[0]
     found = (U, V, np.linalg.norm(P - S_final, axis=-1), clipped | _on_boundary(fg, U, V), converged)
-    return (*found, kept, has_jet) if kept is not None else found
+    if not jet:
+        return found
+    return (*found, kept, has_jet) if kept is not None else (*found, np.empty((6, 0, 3)), has_jet)
 
 
 def _major_grid(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
