@@ -435,17 +435,38 @@ def test_gauss_panels_no_longer_than_pi_integrate_low_trigonometric_polynomials(
     assert abs(w @ np.cos(4 * x)) > 1e-11
 
 
-def test_refine_leaves_fixed_directions_as_they_start():
+def test_refine_spans_leaves_fixed_directions_as_they_start():
     from parasurf.analytic import quadrature
     asked = []
 
-    def estimate(pu, pv):
-        asked.append((pu, pv))
-        return 1.0 / pv        # changes with v only: by 0.125 from pv = 4 to 8, below 0.2
-    value, conv = quadrature.refine(estimate, (3, 1), (1, 1), lambda a, b: abs(a - b) < 0.2,
-                                    fixed=(True, False))
-    assert conv and value == 1 / 8 and {u for u, _ in asked} == {3}
-    assert [v for _, v in asked] == [1, 2, 4, 8]
+    def pair_sums(u_pieces, v_pieces):
+        asked.append(([p for *_, p in u_pieces], [p for *_, p in v_pieces]))
+        return np.full((len(u_pieces), len(v_pieces), 1), 1.0 / v_pieces[0][2])   # changes with v only
+
+    value, conv = quadrature.refine_spans(pair_sums, ([0.0, 1.0], [0.0, 1.0]), (3, 1),
+                                          lambda change, total, share: abs(change[0]) < 0.2, fixed=(True, False))
+    # by 0.125 from 4 to 8 panels in v, below 0.2; u never doubled
+    assert conv and value[0] == 1 / 8 and {u for us, _ in asked for u in us} == {3}
+    assert [v for _, vs in asked for v in vs] == [1, 2, 4, 8]
+
+
+def _reference_sums(fg, rule_u, rule_v, centre):
+    """The 15 sums of face_integrals on one fixed grid of rules, written out independently of
+    kernel.evaluate's integrands: [area, flux, |flux|, vector, first, linear, square] about centre."""
+    (us, wu), (vs, wv) = rule_u, rule_v
+    out = np.zeros(15)
+    for rows, (S, Su, Sv) in evaluate.grid_blocks(fg, us, vs, 1):
+        n = np.cross(Su, Sv)
+        d = S - centre
+        a = np.sqrt(np.einsum("ij,ij->i", n, n))
+        f = np.einsum("ij,ij->i", d, n)
+        w = np.einsum("i,j->ij", wu[rows], wv).ravel()
+        out[0:3] += [w @ a, w @ f, w @ np.abs(f)]
+        out[3:6] += w @ n
+        out[6:9] += (w * a) @ d
+        out[9:12] += w @ (d * n)
+        out[12:15] += w @ (d * d * n)
+    return out
 
 
 def _face(surface, *bounds):
@@ -492,7 +513,7 @@ def test_faces_turned_or_slid_are_integrated_exactly_where_they_are_and_refined_
             kink = [x for x in _kinks(fg) if vmin < x < vmax]
             assert len(bv) == len(kink) and np.allclose(bv, sorted(kink)), name
         u_rule, v_rule = quadrature.rule(umin, umax, bu, 8), quadrature.rule(vmin, vmax, bv, 8)
-        ref = evaluate._face_sums(fg, u_rule, v_rule, m.centre)
+        ref = _reference_sums(fg, u_rule, v_rule, m.centre)
         size = float(np.linalg.norm(fg.box[1] - fg.box[0]))
         assert abs(area - ref[0]) <= 1e-13 * ref[0], name
         assert abs(flux - (ref[1] + m.centre @ ref[3:6])) <= 1e-13 * ref[0] * (size + np.linalg.norm(m.centre)), name
@@ -820,7 +841,7 @@ def test_a_revolved_face_is_refined_only_in_its_hard_spans(monkeypatch):
     assert [(lo, p) for x in asked[3:] for lo, p in x] == [(2.0, 8), (2.0, 16)]
     umin, umax, vmin, vmax = fg.bounds
     bu, bv = evaluate.face_breaks(fg)
-    ref = evaluate._face_sums(fg, quadrature.rule(umin, umax, bu, 2), quadrature.rule(vmin, vmax, bv, 16), m.centre)
+    ref = _reference_sums(fg, quadrature.rule(umin, umax, bu, 2), quadrature.rule(vmin, vmax, bv, 16), m.centre)
     size = float(np.linalg.norm(fg.box[1] - fg.box[0]))
     assert abs(area - ref[0]) <= 1e-14 * ref[0]
     assert np.abs(vector - ref[3:6]).max() <= 1e-14 * ref[0]

@@ -21,7 +21,17 @@ import numpy as np
 from . import _validate as V
 from ._types import FloatArray
 from .base import Derivatives, Surface, TransformedSurface
-from .quadrature import Budget, Piece, fit_start, graded_breaks, interior_breaks, refine, refine_spans, rule
+from .quadrature import (
+    Budget,
+    Piece,
+    fit_start,
+    graded_breaks,
+    interior_breaks,
+    piece_rules,
+    refine,
+    refine_spans,
+    rule,
+)
 from .surfaces.revolution import Revolution
 
 __all__ = ["area", "volume", "is_closed"]
@@ -116,11 +126,7 @@ def _integrate(surface: Surface, integrand: Integrand, n: Any) -> float:
 
 def _pair_sums(surface: Surface, integrand: Integrand, u_pieces: list[Piece], v_pieces: list[Piece]) -> FloatArray:
     """[∬ f, ∬ |f|] over every pair of pieces (lo, hi, panels) in u and v: (len(u_pieces), len(v_pieces), 2)."""
-    def rules(pieces: list[Piece]) -> tuple[FloatArray, FloatArray, Any]:
-        parts = [rule(a, b, [], p) for a, b, p in pieces]
-        starts = np.cumsum([0] + [r[0].size for r in parts[:-1]])
-        return np.concatenate([r[0] for r in parts]), np.concatenate([r[1] for r in parts]), starts
-    (us, wu, su), (vs, wv, sv) = rules(u_pieces), rules(v_pieces)
+    (us, wu, su), (vs, wv, sv) = piece_rules(u_pieces), piece_rules(v_pieces)
     rows = np.empty((us.size, len(v_pieces), 2))
     step = max(1, _CHUNK // vs.size)        # rows per block: memory stays bounded
     for i in range(0, us.size, step):

@@ -20,7 +20,7 @@ import numpy as np
 from ._types import BoolArray, FloatArray, IndexArray
 
 __all__ = ["ORDER", "Budget", "DEFAULT_BUDGET", "Convergence", "rule", "graded_breaks", "fit_breaks", "fit_start",
-           "refine", "refine_spans", "interior_breaks"]
+           "refine", "refine_spans", "piece_rules", "interior_breaks"]
 
 #: Gauss-Legendre nodes per panel (exact for polynomials of degree 2 ORDER - 1 per panel)
 ORDER = 16
@@ -248,8 +248,7 @@ def _over(budget: Budget, panels: Sequence[int], spans: Sequence[int], spent: in
 
 def refine(estimate: Callable[..., T], start: Sequence[int], spans: Sequence[int], converged: Callable[[T, T], bool],
            *, budget: Budget = DEFAULT_BUDGET, change: Callable[[T, T], float] | None = None,
-           max_nodes: int | None = None, max_points: int | None = None,
-           fixed: Sequence[bool] | None = None) -> tuple[T, Convergence]:
+           max_nodes: int | None = None, max_points: int | None = None) -> tuple[T, Convergence]:
     """Double the panels per span of each direction in turn until every direction has converged.
 
     A revolution is constant in phi and a patch may be flat in one direction, so each direction
@@ -271,9 +270,6 @@ def refine(estimate: Callable[..., T], start: Sequence[int], spans: Sequence[int
         Limits; ``max_nodes`` / ``max_points`` override its fields when given.
     change : callable, optional
         ``change(old, new)`` as a float, recorded as :attr:`Convergence.error`.
-    fixed : sequence of bool, optional
-        Directions never doubled: their starting rule is exact for the integrand (the caller's
-        knowledge, e.g. a trigonometric polynomial of low degree in the turn of a revolution).
 
     Returns
     -------
@@ -286,7 +282,7 @@ def refine(estimate: Callable[..., T], start: Sequence[int], spans: Sequence[int
     panels = list(start)
     cur = estimate(*panels)
     spent, count, error = _points(panels, spans)[1], 1, math.nan
-    done = [False] * len(panels) if fixed is None else [bool(f) for f in fixed]
+    done = [False] * len(panels)
     while not all(done):
         for axis in range(len(panels)):
             if done[axis]:
@@ -304,6 +300,14 @@ def refine(estimate: Callable[..., T], start: Sequence[int], spans: Sequence[int
 
 
 Piece = tuple[float, float, int]
+
+
+def piece_rules(pieces: Sequence[Piece]) -> tuple[FloatArray, FloatArray, IndexArray]:
+    """The composite rules of pieces (lo, hi, panels) end to end: nodes, weights, and where each
+    piece's nodes start (for ``np.add.reduceat``)."""
+    parts = [rule(a, b, [], p) for a, b, p in pieces]
+    starts = np.cumsum([0] + [r[0].size for r in parts[:-1]])
+    return np.concatenate([r[0] for r in parts]), np.concatenate([r[1] for r in parts]), starts
 
 
 def refine_spans(pair_sums: Callable[[list[Piece], list[Piece]], FloatArray], edges: Sequence[Sequence[float]],
@@ -364,7 +368,7 @@ def refine_spans(pair_sums: Callable[[list[Piece], list[Piece]], FloatArray], ed
             old = sums[which] if axis == 0 else sums[:, which]
             total = sums.sum(axis=(0, 1)) - old.sum(axis=(0, 1)) + new.sum(axis=(0, 1))
             change = np.abs(new - old).sum(axis=other)          # per span of this direction
-            error = float(np.abs(change).sum(axis=0).max())
+            error = float(change.sum(axis=0).max())
             settled = np.array([within(c, total, 1.0 / len(every[axis])) for c in change], dtype=bool)
             if axis == 0:
                 sums[which] = new

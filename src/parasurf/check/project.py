@@ -160,11 +160,11 @@ def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: floa
         feet.u[index], feet.v[index], feet.clipped[index] = u[nearer], v[nearer], clip[nearer]
         feet.has_jet[index] = has_jet[nearer]
         if jet is not None and np.any(has_jet[nearer]):
-            if feet.jet.shape[1] != n:
-                feet.jet = np.empty((6, n, 3))
             if index.size == n:       # one face, every point: its arrays as they are
                 feet.jet = jet
             else:
+                if feet.jet.shape[1] != n:
+                    feet.jet = np.empty((6, n, 3))
                 feet.jet[:, index] = jet[:, nearer]
     return feet
 

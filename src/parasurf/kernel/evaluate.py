@@ -930,26 +930,6 @@ class FaceMoments:
                 self.square + 2.0 * shift * self.linear + shift ** 2 * self.vector)
 
 
-def _face_sums(fg: FaceGeom, rule_u, rule_v, centre: np.ndarray) -> np.ndarray:
-    """One Gauss-Legendre estimate on the grid of the rules ``(nodes, weights)`` in U and V:
-    [area, flux, |flux|, vector (3), first (3), linear (3), square (3)] about ``centre``."""
-    (us, wu), (vs, wv) = rule_u, rule_v
-    out = np.zeros(15)
-    for rows, (S, Su, Sv) in grid_blocks(fg, us, vs, 1):     # memory stays bounded
-        n = np.cross(Su, Sv)
-        d = S - centre
-        a = np.sqrt(np.einsum("ij,ij->i", n, n))
-        f = np.einsum("ij,ij->i", d, n)
-        w = np.einsum("i,j->ij", wu[rows], wv).ravel()
-        # weighted sums without BLAS: the same figures whatever the caller's thread setting
-        out[0:3] += [np.einsum("i,i->", w, a), np.einsum("i,i->", w, f), np.einsum("i,i->", w, np.abs(f))]
-        out[3:6] += np.einsum("i,ik->k", w, n)
-        out[6:9] += np.einsum("i,i,ik->k", w, a, d)
-        out[9:12] += np.einsum("i,ik,ik->k", w, d, n)
-        out[12:15] += np.einsum("i,ik,ik,ik->k", w, d, d, n)
-    return out
-
-
 def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192,
                    max_points: int = 1 << 22) -> tuple[float, float, np.ndarray]:
     """Area, flux ∬ S . (S_U x S_V) dU dV and vector ∬ S_U x S_V dU dV over the UV rectangle.
@@ -1029,7 +1009,8 @@ class _Limits:
 
 
 def _integrands(S: np.ndarray, Su: np.ndarray, Sv: np.ndarray, centre: np.ndarray) -> np.ndarray:
-    """The 15 integrands of :func:`_face_sums` at each point, (N, 15)."""
+    """The 15 integrands at each point, (N, 15): [|N|, (S - c) . N, |(S - c) . N|, N (3),
+    (S - c) |N| (3), (S - c) ⊙ N (3), (S - c)² ⊙ N (3)] about ``centre`` c, N = S_U x S_V."""
     n = np.cross(Su, Sv)
     d = S - centre
     out = np.empty((S.shape[0], 15))
@@ -1045,13 +1026,9 @@ def _integrands(S: np.ndarray, Su: np.ndarray, Sv: np.ndarray, centre: np.ndarra
 
 def _pair_sums(fg: FaceGeom, u_pieces: list[tuple[float, float, int]], v_pieces: list[tuple[float, float, int]],
                centre: np.ndarray) -> np.ndarray:
-    """The 15 sums of :func:`_face_sums` over each pair of pieces (lo, hi, panels) in U and V:
+    """The 15 sums of :func:`_integrands` over each pair of pieces (lo, hi, panels) in U and V:
     (len(u_pieces), len(v_pieces), 15), from one evaluation on the tensor grid of their nodes."""
-    def rules(pieces):
-        parts = [quadrature.rule(a, b, [], p) for a, b, p in pieces]
-        starts = np.cumsum([0] + [r[0].size for r in parts[:-1]])
-        return np.concatenate([r[0] for r in parts]), np.concatenate([r[1] for r in parts]), starts
-    (us, wu, su), (vs, wv, sv) = rules(u_pieces), rules(v_pieces)
+    (us, wu, su), (vs, wv, sv) = quadrature.piece_rules(u_pieces), quadrature.piece_rules(v_pieces)
     rows_sums = np.empty((us.size, len(v_pieces), 15))
     for rows, (S, Su, Sv) in grid_blocks(fg, us, vs, 1):
         q = _integrands(S, Su, Sv, centre).reshape(-1, vs.size, 15)

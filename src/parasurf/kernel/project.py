@@ -174,11 +174,12 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
         of the step's square, below 1e-24 of the size; the second derivatives are off by
         the step times the third, 1e-12 of their scale at most). The caller need not evaluate
         those feet again (the exact rebuild's seeded feet: all of them). Rows where the mask
-        is False are undefined; all are False beyond ``JET_MAX_POINTS`` points.
+        is False are undefined; all are False (and the array empty) on closed-form faces and
+        beyond ``JET_MAX_POINTS`` points.
     """
     if fg.foot is not None:
         found = _closed_form(fg, P)
-        return (*found, np.empty((6, P.shape[0], 3)), np.zeros(P.shape[0], dtype=bool)) if jet else found
+        return (*found, np.empty((6, 0, 3)), np.zeros(P.shape[0], dtype=bool)) if jet else found
     n = P.shape[0]
     if seeds is not None:
         U, V, _ = _wrap_clip(fg, np.asarray(seeds[0], float), np.asarray(seeds[1], float))
