@@ -8,7 +8,8 @@ check gives, and a check nobody collects must not outlive its block.
 from __future__ import annotations
 
 import math
-import multiprocessing
+import os
+import time
 
 import pytest
 
@@ -67,6 +68,25 @@ def helix():
     return topo.to_topods(build(ps.Sweep.helical(sq, (0, 0, 0), (1, 0, 0), 0.5, 1.5)).shape)
 
 
+def _runs(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def _gone(pid: int, settle: float = 10.0) -> bool:
+    """Whether process ``pid`` has ended, waiting up to ``settle`` s for a killed one to go."""
+    deadline = time.monotonic() + settle
+    while _runs(pid):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.01)
+    return True
+
+
 def _overlapping_boxes():
     """Two 2 mm cubes overlapping by a 1 mm cube, in one compound: self-interfering at once."""
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
@@ -92,11 +112,10 @@ def test_started_check_gives_the_fresh_verdict_and_is_collected_once(ellipsoid):
 
 
 def test_uncollected_check_is_stopped_at_the_block_end(helix):
-    before = set(multiprocessing.active_children())
     with memo.shared():
         pending = kernel_validity.start_self_intersection(helix)
-        assert set(multiprocessing.active_children()) - before
-    assert not set(multiprocessing.active_children()) - before
+        assert pending.running and _runs(pending._job.pid)
+    assert not pending.running and _gone(pending._job.pid)
     got = pending.result(120.0)
     assert got.ok is None and "stopped before" in got.error
 
@@ -105,4 +124,4 @@ def test_time_limit_counts_from_the_start(helix):
     pending = kernel_validity.start_self_intersection(helix)   # no block: the caller collects
     got = pending.result(0.0)
     assert got.timed_out and got.ok is None
-    assert not pending._process        # the child was stopped
+    assert not pending.running and _gone(pending._job.pid)       # the child was stopped

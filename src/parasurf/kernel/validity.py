@@ -2,12 +2,14 @@
 
 The self-interference check (``BRepAlgoAPI_Check`` with small-edge and self-interference tests)
 can run for minutes on a bad sweep and cannot be interrupted from Python, so
-:func:`self_intersection` runs it in a forked child process and stops the child after a time
-limit; a timeout is reported as such, never taken as a verdict.
+:func:`self_intersection` runs it in a child process (:mod:`.forked`: a child of a helper, so
+that the caller does not fork) and stops the child after a time limit; a timeout is reported
+as such, never taken as a verdict.
 """
 from __future__ import annotations
 
-import multiprocessing
+import contextlib
+import signal
 import time
 from dataclasses import dataclass, field
 
@@ -15,14 +17,10 @@ import numpy as np
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Check
 from OCP.BRepCheck import BRepCheck_Analyzer
 
-from . import memo, topo
+from . import forked, memo, topo
 
 __all__ = ["SelfIntersection", "PendingCheck", "analyzer_valid", "start_self_intersection", "self_intersection",
            "bbox_finite"]
-
-#: seconds the parent waits for a finished child to exit before it moves on
-_JOIN_SECONDS = 5.0
-
 
 @dataclass(frozen=True)
 class SelfIntersection:
@@ -60,70 +58,69 @@ def _boolean_check(shape) -> tuple[bool, list]:
     return bool(check.IsValid()), statuses
 
 
-def _child(shape, connection) -> None:
+def _checked_bytes(data: bytes) -> tuple:
+    """The check of the shape ``data`` holds (:func:`.forked.shape_bytes`): (ok, statuses, error)."""
     try:
-        ok, statuses = _boolean_check(shape)
-        connection.send((ok, statuses, ""))
-    except Exception as exc:  # noqa: BLE001 - the parent reports it
-        connection.send((None, [], f"{type(exc).__name__}: {exc}"))
-    finally:
-        connection.close()
+        ok, statuses = _boolean_check(forked.shape_from_bytes(data))
+        return ok, statuses, ""
+    except Exception as exc:  # noqa: BLE001 - the caller reports it
+        return None, [], f"{type(exc).__name__}: {exc}"
 
 
 class PendingCheck:
-    """A Boolean self-interference check running in a forked child while the caller goes on.
+    """A Boolean self-interference check running in a child process while the caller goes on.
 
-    :func:`start_self_intersection` forks it; :meth:`result` waits for it, at most until
-    ``timeout`` seconds after the start (the child's own running time), then stops the child.
+    :func:`start_self_intersection` starts it (a job of :mod:`.forked`: the caller does not
+    fork); :meth:`result` waits for it, at most until ``timeout`` seconds after the start (the
+    child's own running time), then stops the child.
     """
 
     def __init__(self, shape) -> None:
         self.shape = topo.to_topods(shape)
         self.started = time.monotonic()
         self._result: SelfIntersection | None = None
-        self._process = self._parent = None
-        self._forked = False
-        try:
-            context = multiprocessing.get_context("fork")
-        except ValueError:  # no fork on this platform: run in-process when collected
-            return
-        self._parent, child = context.Pipe(duplex=False)
-        self._process = context.Process(target=_child, args=(self.shape, child), daemon=True)
-        self._process.start()
-        self._forked = True
-        child.close()
+        self._job = forked.start(_checked_bytes, forked.shape_bytes(self.shape))
+
+    @property
+    def running(self) -> bool:
+        """Whether the child still works on the check (started and neither collected nor stopped)."""
+        return self._job is not None and self._job.running
 
     def result(self, timeout: float) -> SelfIntersection:
         """The check's verdict; a child still running ``timeout`` s after the start is stopped (timed out)."""
         if self._result is not None:
             return self._result
-        if self._forked and (self._process is None or self._parent is None):
-            return SelfIntersection(None, error="the check was stopped before its result was collected")
-        if self._process is None or self._parent is None:
+        if self._job is None:           # no fork on this platform: run in-process when collected
             ok, statuses = _boolean_check(self.shape)
             self._result = SelfIntersection(ok, statuses, mode="in-process (no fork)")
             return self._result
-        result = SelfIntersection(None, timed_out=True)
-        if self._parent.poll(max(0.0, timeout - (time.monotonic() - self.started))):
-            try:
-                ok, statuses, error = self._parent.recv()
-                result = SelfIntersection(ok, statuses, error=error)
-            except EOFError:
-                result = SelfIntersection(None, error=f"the check process died (exit code {self._process.exitcode})")
-        self.close()
+        if not self._job.running:
+            return SelfIntersection(None, error="the check was stopped before its result was collected")
+        kind, value = self._job.result(timeout - (time.monotonic() - self.started))
+        if kind == "value":
+            ok, statuses, error = value
+            result = SelfIntersection(ok, statuses, error=error)
+        elif kind == "timeout":
+            result = SelfIntersection(None, timed_out=True)
+        else:
+            result = SelfIntersection(None, error=f"the check process died ({_death(value)})")
         self._result = result
         return result
 
     def close(self) -> None:
-        """Stop the child if it still runs and release the pipe (a check never collected)."""
-        if self._process is not None:
-            if self._process.is_alive():
-                self._process.terminate()
-            self._process.join(_JOIN_SECONDS)
-            self._process = None
-        if self._parent is not None:
-            self._parent.close()
-            self._parent = None
+        """Stop the child if it still runs (a check never collected)."""
+        if self._job is not None:
+            self._job.kill()
+
+
+def _death(code: int | None) -> str:
+    if code is None:
+        return "its exit is unknown: the helper process is gone"
+    if code < 0:
+        with contextlib.suppress(ValueError):
+            return f"signal {signal.Signals(-code).name}"
+        return f"signal {-code}"
+    return f"exit code {code}"
 
 
 def start_self_intersection(shape) -> PendingCheck:

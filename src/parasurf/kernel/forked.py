@@ -1,0 +1,244 @@
+"""Kernel work in child processes forked from a helper, so that the caller itself never forks.
+
+OCCT work that may run for minutes or crash (the Boolean self-interference check) runs in a
+child process that can be stopped. Forking the caller for each such child costs the caller
+twice: the fork copies its page tables (5 ms for a 600 MB process), and while the child lives
+every page the caller writes is copied first. A 256 x 256 cross-check of a sphere takes 65 ms
+beside a child forked from it and 45 ms without one (measured, benchmarks/bench_check.py).
+
+So the first :func:`start` forks one *helper* from the caller and every job is a child of the
+helper: the caller only sends the job's function and arguments (a shape as ``BinTools`` bytes,
+:func:`shape_bytes`) over a pipe. A job answers on a connection of its own, which the caller
+waits on with a time limit and can :meth:`Job.kill`; the helper reaps each job and sends its
+exit code after it, so a job that dies (a crash in OCCT) is reported with its signal.
+
+The helper ends when the caller's end of its pipe closes (the caller exited), killing the jobs
+still running. A process forked from the caller (a fork's child) starts a helper of its own.
+Where the platform cannot fork, :func:`start` returns None and the caller runs the work itself.
+"""
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import signal
+import threading
+from multiprocessing import connection, reduction
+from typing import Any
+
+from OCP.BinTools import BinTools
+from OCP.TopoDS import TopoDS_Shape
+
+__all__ = ["Job", "start", "shape_bytes", "shape_from_bytes", "helper_pid"]
+
+#: seconds between the helper's looks at its jobs where the system has no process file descriptors
+_POLL_SECONDS = 0.05
+
+
+def shape_bytes(shape) -> bytes:
+    """``shape`` (a TopoDS_Shape) in OCCT's binary B-rep format: every number to the bit."""
+    buffer = io.BytesIO()
+    BinTools.Write_s(shape, buffer)
+    return buffer.getvalue()
+
+
+def shape_from_bytes(data: bytes) -> TopoDS_Shape:
+    """The shape :func:`shape_bytes` wrote."""
+    shape = TopoDS_Shape()
+    BinTools.Read_s(shape, io.BytesIO(data))
+    if shape.IsNull():
+        raise ValueError("shape_from_bytes: no shape in the data")
+    return shape
+
+
+class Job:
+    """A function running in a child of the helper: its pid, and the connection it answers on.
+
+    The child sends one ``("value", result)``; after the child has exited the helper sends
+    ``("exit", code)`` (negative: the signal that ended it), as ``multiprocessing`` gives it.
+    """
+
+    def __init__(self, pid: int, conn) -> None:
+        self.pid = pid
+        self._conn = conn
+        self._done = False
+
+    @property
+    def running(self) -> bool:
+        """Whether the job has neither answered nor been stopped."""
+        return not self._done
+
+    def result(self, timeout: float) -> tuple[str, Any]:
+        """``("value", result)``, ``("exit", code)`` (the child died before answering; None: unknown)
+        or ``("timeout", None)`` when nothing came within ``timeout`` seconds (the job is then killed)."""
+        if self._done:
+            raise RuntimeError("Job.result: the job has already given its result")
+        try:
+            if not self._conn.poll(max(0.0, timeout)):
+                self.kill()
+                return "timeout", None
+            kind, value = self._conn.recv()
+        except (EOFError, OSError):     # the helper is gone: nobody can say how the job ended
+            kind, value = "exit", None
+        self.close()
+        return kind, value
+
+    def kill(self) -> None:
+        """Stop the job if it still runs (it answers nothing more)."""
+        if not self._done:
+            # the job holds its connection open while it lives, so an unanswered one still runs:
+            # its pid is not yet anybody else's
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.kill(self.pid, signal.SIGKILL)
+        self.close()
+
+    def close(self) -> None:
+        self._done = True
+        with contextlib.suppress(OSError):
+            self._conn.close()
+
+
+class _Helper:
+    """The caller's helper process and its end of the pipe (the caller is ``owner``)."""
+
+    def __init__(self) -> None:
+        self.owner = os.getpid()
+        self.lock = threading.Lock()
+        mine, theirs = connection.Pipe(duplex=True)
+        pid = os.fork()
+        if pid == 0:                                      # the helper
+            try:
+                mine.close()
+                _serve(theirs)
+            finally:
+                os._exit(0)
+        theirs.close()
+        self.pid, self.conn = pid, mine
+
+    def alive(self) -> bool:
+        if os.getpid() != self.owner:
+            return False
+        try:
+            done, _ = os.waitpid(self.pid, os.WNOHANG)
+        except ChildProcessError:
+            return False
+        return done == 0
+
+    def start(self, function, args: tuple) -> Job:
+        job_end, child_end = connection.Pipe(duplex=True)
+        try:
+            with self.lock:
+                self.conn.send((function, args))
+                reduction.send_handle(self.conn, child_end.fileno(), self.pid)
+                pid = self.conn.recv()
+        finally:
+            child_end.close()
+        return Job(pid, job_end)
+
+
+_helper: _Helper | None = None
+_helper_lock = threading.Lock()
+
+
+def _running_helper() -> _Helper | None:
+    global _helper
+    if not hasattr(os, "fork"):
+        return None
+    with _helper_lock:
+        if _helper is None or not _helper.alive():
+            if _helper is not None and os.getpid() == _helper.owner:
+                with contextlib.suppress(OSError):
+                    _helper.conn.close()
+            _helper = _Helper()
+        return _helper
+
+
+def start(function, *args) -> Job | None:
+    """Run ``function(*args)`` in a child of the helper; None where the platform cannot fork.
+
+    ``function`` must be importable by name (a module-level function) and ``args`` picklable:
+    pass a shape as :func:`shape_bytes`. What it returns is sent back (pickled); what it raises
+    ends the child with exit code 1 (catch what the caller should be told).
+    """
+    helper = _running_helper()
+    if helper is None:
+        return None
+    try:
+        return helper.start(function, args)
+    except (EOFError, OSError):          # the helper died since it was looked at: once more
+        global _helper
+        with _helper_lock:
+            _helper = None
+        helper = _running_helper()
+        assert helper is not None
+        return helper.start(function, args)
+
+
+def helper_pid() -> int | None:
+    """The pid of this process's helper, None before the first :func:`start`."""
+    helper = _helper
+    return helper.pid if helper is not None and helper.owner == os.getpid() else None
+
+
+# ---------------------------------------------------------------------------
+# the helper's side
+# ---------------------------------------------------------------------------
+def _exit_code(status: int) -> int:
+    return -os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status)
+
+
+def _run_job(fd: int, function, args: tuple) -> None:
+    """A job (a child of the helper): run, answer, exit."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    conn = connection.Connection(fd)
+    code = 1
+    try:
+        conn.send(("value", function(*args)))
+        code = 0
+    finally:
+        conn.close()
+        os._exit(code)
+
+
+def _serve(control) -> None:
+    """The helper's loop: fork each job sent on ``control``; report each exit on the job's connection."""
+    # Ctrl-C reaches the whole process group: the caller stops its jobs itself
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    jobs: dict[int, tuple[Any, int | None]] = {}       # pid -> (helper's end of its connection, pidfd)
+    pidfd_open = getattr(os, "pidfd_open", None)
+    while True:
+        waits = [control] + [fd for _, fd in jobs.values() if fd is not None]
+        polled = any(fd is None for _, fd in jobs.values())
+        ready = connection.wait(waits, timeout=_POLL_SECONDS if polled else None)
+        if control in ready:
+            try:
+                function, args = control.recv()
+                fd = reduction.recv_handle(control)
+            except (EOFError, OSError):                 # the caller is gone: so are its jobs
+                for pid in jobs:
+                    with contextlib.suppress(ProcessLookupError):
+                        os.kill(pid, signal.SIGKILL)
+                return
+            pid = os.fork()
+            if pid == 0:
+                control.close()
+                for end, pidfd in jobs.values():
+                    end.close()
+                    if pidfd is not None:
+                        os.close(pidfd)
+                _run_job(fd, function, args)
+            pidfd = None
+            if pidfd_open is not None:
+                with contextlib.suppress(OSError):
+                    pidfd = pidfd_open(pid)
+            jobs[pid] = (connection.Connection(fd), pidfd)
+            control.send(pid)
+        for pid in list(jobs):
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                end, pidfd = jobs.pop(pid)
+                with contextlib.suppress(OSError):
+                    end.send(("exit", _exit_code(status)))
+                end.close()
+                if pidfd is not None:
+                    os.close(pidfd)
