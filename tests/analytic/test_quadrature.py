@@ -78,14 +78,14 @@ def test_fit_breaks_and_fit_start_bound_the_first_estimate():
 
 
 def test_graded_breaks_grade_a_cusp_but_not_a_region():
-    def cusp(uu, vv):                                  # vanishes like the distance to (0.25, 0.5)
-        return np.hypot(uu - 0.25, vv - 0.5)
+    def cusp(us, vs):                                  # vanishes like the distance to (0.25, 0.5)
+        return np.hypot(us[:, None] - 0.25, vs[None, :] - 0.5)
 
     gu, gv = quadrature.graded_breaks(cusp, (0.0, 1.0), (0.0, 1.0))
     assert 0.25 in gu and 0.5 in gv and min(abs(x - 0.25) for x in gu if x != 0.25) == pytest.approx(0.5 ** 18)
 
-    def small_region(uu, vv):                          # tiny on a disc: not isolated points
-        return np.where(np.hypot(uu - 0.5, vv - 0.5) < 0.2, 1e-12, 1.0)
+    def small_region(us, vs):                          # tiny on a disc: not isolated points
+        return np.where(np.hypot(us[:, None] - 0.5, vs[None, :] - 0.5) < 0.2, 1e-12, 1.0)
 
     assert quadrature.graded_breaks(small_region, (0.0, 1.0), (0.0, 1.0)) == ([], [])
 

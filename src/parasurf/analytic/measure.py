@@ -80,8 +80,11 @@ def _surface_panels(surface: Surface) -> tuple[list[float], list[float]]:
     """Panel edges: the surface's breakpoints plus the grading towards isolated zeros of |n|."""
     (u0, u1), (v0, v1) = surface.domain
     bu, bv = surface.breakpoints()
-    gu, gv = graded_breaks(lambda a, b: np.linalg.norm(surface.normal(a, b, unit=False), axis=-1),
-                           (u0, u1), (v0, v1))
+    def normal_length(us: FloatArray, vs: FloatArray) -> FloatArray:
+        d = surface.grid_derivatives(us, vs)
+        return np.linalg.norm(np.cross(d.Qu, d.Qv), axis=-1)
+
+    gu, gv = graded_breaks(normal_length, (u0, u1), (v0, v1))
     return ([float(x) for x in interior_breaks(np.concatenate([bu, gu]), u0, u1)],
             [float(x) for x in interior_breaks(np.concatenate([bv, gv]), v0, v1)])
 

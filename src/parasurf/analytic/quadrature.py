@@ -197,7 +197,8 @@ def graded_breaks(normal_length: Callable[[FloatArray, FloatArray], FloatArray],
     Parameters
     ----------
     normal_length : callable
-        ``normal_length(uu, vv)`` gives |Q_u x Q_v| on (n, n) arrays.
+        ``normal_length(us, vs)`` gives |Q_u x Q_v| on the tensor grid of the 1-D arrays us x vs,
+        (n, n), U major (a grid evaluator: no per-point basis).
     u_range, v_range : (float, float)
     n, levels, max_points : int
 
@@ -208,9 +209,8 @@ def graded_breaks(normal_length: Callable[[FloatArray, FloatArray], FloatArray],
     """
     (u0, u1), (v0, v1) = u_range, v_range
     us, vs = np.linspace(u0, u1, n), np.linspace(v0, v1, n)
-    uu, vv = np.meshgrid(us, vs, indexing="ij")
     with np.errstate(invalid="ignore"):
-        a = np.nan_to_num(np.asarray(normal_length(uu, vv), dtype=np.float64), nan=0.0)
+        a = np.nan_to_num(np.asarray(normal_length(us, vs), dtype=np.float64).reshape(n, n), nan=0.0)
     top = float(a.max()) if a.size else 0.0
     if not top > 0:
         return [], []

@@ -109,7 +109,7 @@ def _report(samples: Samples, limits: Bounds, feet: Feet, normals: NormalCompari
               "feet_verified": feet.local.verified, "faces_disagreed": len(feet.local.disagreed)}
     how = {"scope": ref.scope.value, "analytic_method": ref.method, "analytic_error": ref.error,
            "analytic_parts": [list(p) for p in ref.parts], "area_method": areas.methods,
-           "area_brep_gprop": areas.gprop, "volume_method": volumes.methods, "volume_brep_gprop": volumes.gprop}
+           "volume_method": volumes.methods, "volume_brep_gprop": volumes.gprop}
     return CheckReport(
         samples=samples.shape, n_points=d.size, size=samples.size, tolerance=float(limits.distance),
         exact=limits.exact, max_distance=float(np.max(d)), rms_distance=float(np.sqrt(np.mean(d ** 2))),

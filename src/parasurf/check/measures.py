@@ -6,7 +6,8 @@ that *carry* the surface: the faces nearest to at least one interior sample (not
 boundary of the parameter domain), so that cap faces a solid adds to an open surface are left
 out. The B-rep figures come from the one accurate integrator, :mod:`parasurf.kernel.props`
 (GProp's plain figures, good only to 1e-8 .. 1e-5 on B-spline revolutions and NURBS faces, are
-reported beside them).
+not computed here; the solids' quick ``VolumePropertiesGK`` figure of the validity check is
+reported beside theirs).
 """
 from __future__ import annotations
 
@@ -38,8 +39,6 @@ class Areas:
         The faces whose area ``brep`` is: all of them, or the carrying ones (``Reference.scope``).
     methods : list of str
         How their areas were obtained (:class:`parasurf.kernel.props.FaceArea`).
-    gprop : float
-        GProp's plain figure for the same faces.
     """
 
     analytic: float
@@ -47,7 +46,6 @@ class Areas:
     error: float | None
     carrying: list = field(default_factory=list)
     methods: list = field(default_factory=list)
-    gprop: float = 0.0
     measured: list = field(default_factory=list)
 
 
@@ -84,15 +82,13 @@ def areas(reference: Reference, samples: Samples, feet: Feet) -> Areas:
     """The reference area against the faces it covers (:func:`parasurf.kernel.props.face_area`)."""
     carrying = carrying_faces(samples, feet)
     measured = carrying if reference.scope is Scope.CARRYING else list(range(len(feet.faces)))
-    brep = gprop = 0.0
+    brep = 0.0
     methods = set()
     for k in measured:
         face = props.face_area(feet.faces[k])
         brep += face.area
-        gprop += face.gprop
         methods.add(face.method)
-    return Areas(reference.area, brep, relative_error(brep, reference.area), carrying, sorted(methods), gprop,
-                 measured)
+    return Areas(reference.area, brep, relative_error(brep, reference.area), carrying, sorted(methods), measured)
 
 
 def volumes(reference: Reference, validity: Validity, feet: Feet) -> Volumes:

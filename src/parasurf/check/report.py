@@ -77,8 +77,7 @@ class CheckReport:
         "pappus", "divergence", "steiner", "closed form" or "surface"; ``analytic_error``, its
         estimated relative error, which widens the bounds; ``analytic_parts``, its faces and their
         areas), how the B-rep's were obtained (``area_method``, ``volume_method``: "quadrature" /
-        "gprop" / "gprop-spans") and GProp's own figures beside them (``area_brep_gprop``,
-        ``volume_brep_gprop``).
+        "gprop" / "gprop-spans") and GProp's quick volume beside the solids' (``volume_brep_gprop``).
     coverage : Coverage or None
         The share of the samples the checked faces carry within the distance bound, and its map
         over (u, v) (:class:`parasurf.check.coverage.Coverage`); None when not measured.

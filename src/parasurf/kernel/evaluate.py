@@ -39,7 +39,7 @@ from .distance import SurfaceProjection
 from .project import box_distance, project  # noqa: F401  # moved to kernel/project.py
 
 __all__ = ["FaceGeom", "FaceMoments", "face_geometry", "face_breaks", "face_integrals", "face_moments",
-           "grid_blocks", "is_untrimmed"]
+           "grid_blocks", "is_untrimmed", "GRID_BLOCK"]
 
 faces_of = topo.faces  # moved to kernel/topo.py (faces)
 _xyz = convert.xyz     # moved to kernel/convert.py (xyz)
@@ -354,6 +354,10 @@ class FaceGeom:
         (V, nder) -> (U -> the ``evaluate`` arrays on the grid U x V, U major), for geometry
         whose evaluation separates (B-spline, Bezier, revolution, extrusion); see
         :func:`grid_blocks`, which falls back to ``evaluate`` on the other faces.
+    grid_v_major : bool
+        Whether ``grid(V, nder)(U, v_major=True)`` gives the arrays V major (index j n_U + i),
+        written in that order: a face whose U is the samples' v (a revolution) is evaluated on
+        their grid without a transposition (:func:`parasurf.kernel.project.project`).
     exact : (int, int)
         Per direction, the Gauss-Legendre panels per span that integrate the face's integrands
         (area, flux, moments) to rounding there, so that :func:`face_integrals` does not refine
@@ -371,6 +375,7 @@ class FaceGeom:
     foot: Callable | None = None
     breaks: tuple[list, list] = ([], [])
     grid: Callable | None = None
+    grid_v_major: bool = False
     exact: tuple[int, int] = (0, 0)
     _grid: tuple | None = field(default=None, repr=False)
     _integrals: tuple | None = field(default=None, repr=False)
@@ -421,6 +426,8 @@ class _Reading:
     exact: Callable | None = None
     #: the face's UV bounds (4,) -> its closed-form foot (where it depends on them), else ``foot``
     foot_for: Callable | None = None
+    #: whether ``grid``'s rows also take ``v_major=True`` (:attr:`FaceGeom.grid_v_major`)
+    grid_v_major: bool = False
 
 
 def _frame(pos):
@@ -686,25 +693,31 @@ def _revolution(ad, surf) -> _Reading:
         # axial and in-plane components (a, b1, b2) of C - A, C', C'' in the frame F
         comps = [_components(F, v) for v in (C[0] - A, *C[1:])]
 
-        def rows(U):
-            cu, su = np.cos(U)[:, None], np.sin(U)[:, None]
-            out = [A + _rotated_grid(F, comps[0], cu, su)]
+        def rows(U, v_major: bool = False):
+            U = np.asarray(U, float)
+            cu, su = (np.cos(U)[None, :], np.sin(U)[None, :]) if v_major else (np.cos(U)[:, None], np.sin(U)[:, None])
+            out = [A + _rotated_grid(F, comps[0], cu, su, 0, v_major)]
             if nder >= 1:
-                out += [_rotated_grid(F, comps[0], cu, su, 1), _rotated_grid(F, comps[1], cu, su)]
+                out += [_rotated_grid(F, comps[0], cu, su, 1, v_major), _rotated_grid(F, comps[1], cu, su, 0, v_major)]
             if nder >= 2:
-                out += [_rotated_grid(F, comps[0], cu, su, 2), _rotated_grid(F, comps[1], cu, su, 1),
-                        _rotated_grid(F, comps[2], cu, su)]
+                out += [_rotated_grid(F, comps[0], cu, su, 2, v_major), _rotated_grid(F, comps[1], cu, su, 1, v_major),
+                        _rotated_grid(F, comps[2], cu, su, 0, v_major)]
             return [x.reshape(-1, 3) for x in out]
         return rows
     poles = curve.poles
     box = None if poles is None else (lambda bounds: _turned_box(A, F, poles, bounds[0], bounds[1]))
     return _Reading(ev, breaks=([], list(curve.knots)), grid=grid, box=box,
-                    exact=lambda bounds: (_turn_panels(bounds[0], bounds[1]), 0))
+                    exact=lambda bounds: (_turn_panels(bounds[0], bounds[1]), 0), grid_v_major=True)
 
 
-def _rotated_grid(F: np.ndarray, comps: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0) -> np.ndarray:
+def _rotated_grid(F: np.ndarray, comps: np.ndarray, cu: np.ndarray, su: np.ndarray, k: int = 0,
+                  v_major: bool = False) -> np.ndarray:
     """:func:`_turned` on the grid: the vectors of components ``comps`` (3, nv) rotated by each
-    U (``cu``, ``su``: (nu, 1)), (nu, nv, 3)."""
+    U (``cu``, ``su``: (nu, 1)), (nu, nv, 3); ``v_major``: ``cu``, ``su`` (1, nu) and the result
+    (nv, nu, 3), written in that order (no transposition afterwards)."""
+    if v_major:
+        a = np.broadcast_to(comps[0][:, None], (comps.shape[1], cu.shape[1]))
+        return _turned(a, comps[1][:, None], comps[2][:, None], cu, su, k, F)
     a = np.broadcast_to(comps[0][None, :], (cu.shape[0], comps.shape[1]))
     return _turned(a, comps[1][None, :], comps[2][None, :], cu, su, k, F)
 
@@ -854,6 +867,7 @@ def _read_face(face) -> FaceGeom:
     fg = FaceGeom(face, surf, kind, bounds, periodic, periods, box)
     if reading is not None:
         fg.evaluate, fg.foot, fg.breaks, fg.grid = reading.evaluate, reading.foot, reading.breaks, reading.grid
+        fg.grid_v_major = reading.grid_v_major
         if reading.foot_for is not None:
             fg.foot = reading.foot_for(bounds)
         if reading.exact is not None:
@@ -886,7 +900,11 @@ def face_breaks(fg: FaceGeom) -> tuple[list[float], list[float]]:
     return inside(bu, umin, umax), inside(bv, vmin, vmax)
 
 
-def grid_blocks(fg: FaceGeom, U: np.ndarray, V: np.ndarray, nder: int, max_points: int = 1 << 17):
+#: the most grid points :func:`grid_blocks` evaluates at once (at nder 2, 6 arrays of 3 MB each)
+GRID_BLOCK = 1 << 17
+
+
+def grid_blocks(fg: FaceGeom, U: np.ndarray, V: np.ndarray, nder: int, max_points: int = GRID_BLOCK):
     """The face's evaluation on the grid U x V in blocks of rows: yields (rows slice, arrays).
 
     Each block holds at most ``max_points`` points (at least one row of U); its arrays are what
@@ -962,9 +980,9 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     umin, umax, vmin, vmax = (float(x) for x in fg.bounds)
     bu, bv = face_breaks(fg)
 
-    def normal_length(uu, vv):
-        _, su, sv = fg.evaluate(uu.ravel(), vv.ravel(), 1)
-        return np.linalg.norm(np.cross(su, sv), axis=-1).reshape(uu.shape)
+    def normal_length(us, vs):
+        return np.concatenate([np.linalg.norm(np.cross(su, sv), axis=-1)
+                               for _, (_, su, sv) in grid_blocks(fg, us, vs, 1)])
 
     # A face exact in a direction is a curve turned (U) or slid (V) along it: |N| is the same
     # along that direction, so its zeros are whole iso-lines, never the isolated points grading

@@ -268,8 +268,10 @@ def _tensor_grid(U: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
 
 def _on_grid(fg: FaceGeom, us: np.ndarray, vs: np.ndarray, transposed: bool) -> list[np.ndarray]:
     """``fg.derivatives`` on the grid us x vs (:func:`grid_blocks`), U major or, ``transposed``, V major."""
-    from .evaluate import grid_blocks
+    from .evaluate import GRID_BLOCK, grid_blocks
 
+    if transposed and fg.grid_v_major and fg.grid is not None and us.size * vs.size <= GRID_BLOCK:
+        return list(fg.grid(vs, 2)(us, v_major=True))
     blocks = [arrays for _, arrays in grid_blocks(fg, us, vs, 2)]
     out = list(blocks[0]) if len(blocks) == 1 else [np.concatenate(parts) for parts in zip(*blocks)]
     if transposed:

@@ -29,7 +29,7 @@ from ..errors import KernelError
 from . import convert, evaluate, memo, topo
 
 __all__ = ["Props", "props", "solid_props", "FaceArea", "face_area", "SolidVolume", "solid_volume",
-           "volume_gk", "PROPS_EPS", "AREA_PIECES", "PLANE_EPS", "GPROP_EPS", "QUADRATURE_CONVERGED",
+           "volume_gk", "PROPS_EPS", "AREA_PIECES", "PLANE_EPS", "QUADRATURE_CONVERGED",
            "VOLUME_SANITY", "DIVISION_AGREEMENT", "UNDIVIDED_ERROR", "SANITY_EPS"]
 
 #: relative accuracy asked of OCCT's integration of volume and area, per face; the
@@ -41,9 +41,6 @@ AREA_PIECES = 64
 
 #: GProp accuracy asked on planar faces (exact enough: their boundary integrals are of lines and arcs)
 PLANE_EPS = 1e-12
-
-#: GProp accuracy of the plain whole-face figure reported beside the accurate one
-GPROP_EPS = 1e-9
 
 #: the face quadrature stops when doubling its panels changes the integral by less than this (relative)
 QUADRATURE_CONVERGED = 1e-14
@@ -103,15 +100,12 @@ class FaceArea:
         "quadrature" (Gauss-Legendre on the face geometry), "gprop" (a plane), "gprop-spans"
         (GProp over small pieces) or "gprop-whole" (GProp on the whole face: its division failed
         the agreement check, see ``DIVISION_AGREEMENT``).
-    gprop : float
-        GProp's plain whole-face figure (Eps 1e-9; 1e-12 on planes), for comparison.
     error : float
         Estimated absolute error of ``area``.
     """
 
     area: float
     method: str
-    gprop: float
     error: float
 
 
@@ -311,21 +305,21 @@ def _quadrature(face: evaluate.FaceGeom):
         return None
 
 
-def face_area(face: evaluate.FaceGeom, with_gprop: bool = True) -> FaceArea:
+def face_area(face: evaluate.FaceGeom) -> FaceArea:
     """The area of one face (``evaluate.face_geometry``), by the best rule it admits (see the module).
 
-    ``with_gprop`` False leaves GProp's plain figure of a curved face out (NaN): it is only
-    reported beside the accurate one, and costs a second integration (1 s on a large B-spline).
+    GProp's plain figure of a curved face is not computed: it would be a second integration
+    (1 s on a large B-spline) of a figure only good to 1e-8 .. 1e-5; the figure build123d and
+    CadQuery give is in :func:`parasurf.interop.measure.measure` (``default_area``).
     """
     if face.kind == "plane":
         plain = _plain_area(face.face, PLANE_EPS)
-        return FaceArea(plain, "gprop", plain, PLANE_EPS * plain)
-    plain = _plain_area(face.face, GPROP_EPS) if with_gprop else math.nan
+        return FaceArea(plain, "gprop", PLANE_EPS * plain)
     integrals = _quadrature(face)
     if integrals is not None:
-        return FaceArea(integrals[0], "quadrature", plain, QUADRATURE_CONVERGED * integrals[0])
+        return FaceArea(integrals[0], "quadrature", QUADRATURE_CONVERGED * integrals[0])
     pieces = _spanwise(face.face)
-    return FaceArea(pieces.area, pieces.method, plain, pieces.area_change)
+    return FaceArea(pieces.area, pieces.method, pieces.area_change)
 
 
 def _face_geometries(shape, known) -> list:
@@ -500,7 +494,7 @@ def _solid_reference(solid, whole_volume: float, n_solids: int) -> float:
 def _props(shape: TopoDS_Shape) -> Props:
     faces = topo.faces(shape)
     geometries = [evaluate.face_geometry(face) for face in faces]
-    areas = [face_area(geometry, with_gprop=False) for geometry in geometries]
+    areas = [face_area(geometry) for geometry in geometries]
     solids = topo.solids(shape)
     quick = _quadrature_props(shape, faces, geometries, areas, solids)
     if quick is not None:
