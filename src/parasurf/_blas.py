@@ -18,6 +18,8 @@ import threading
 from collections.abc import Callable, Iterator
 from typing import Any, TypeVar
 
+from . import _malloc
+
 __all__ = ["one_thread", "pinned", "blas_libraries"]
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -55,6 +57,7 @@ def one_thread() -> Iterator[None]:
         finally:
             _state.depth = depth
         return
+    _malloc.settle()      # the allocator too: the hot paths' speed must not depend on the caller's history
     changed = []
     try:
         for library in blas_libraries():
