@@ -8,7 +8,6 @@ check gives, and a check nobody collects must not outlive its block.
 from __future__ import annotations
 
 import math
-import os
 import time
 
 import pytest

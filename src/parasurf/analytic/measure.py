@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _vec as v3
 from . import _validate as V
 from ._types import FloatArray
 from .base import Derivatives, Surface, TransformedSurface
@@ -82,7 +83,7 @@ def _surface_panels(surface: Surface) -> tuple[list[float], list[float]]:
     bu, bv = surface.breakpoints()
     def normal_length(us: FloatArray, vs: FloatArray) -> FloatArray:
         d = surface.grid_derivatives(us, vs)
-        return np.linalg.norm(np.cross(d.Qu, d.Qv), axis=-1)
+        return v3.norm(v3.cross(d.Qu, d.Qv))
 
     gu, gv = graded_breaks(normal_length, (u0, u1), (v0, v1))
     return ([float(x) for x in interior_breaks(np.concatenate([bu, gu]), u0, u1)],
@@ -180,7 +181,7 @@ def area(surface: Surface, n: Any = None) -> float:
     panels = _panels_arg(n) if n is not None else None
     if isinstance(surface, Revolution):
         return _revolution_area(surface, panels)
-    return _integrate(surface, lambda q, d: np.linalg.norm(np.cross(d.Qu, d.Qv), axis=-1), panels)
+    return _integrate(surface, lambda q, d: v3.norm(v3.cross(d.Qu, d.Qv)), panels)
 
 
 def _profile_integral(rev: Revolution, f: Callable[[FloatArray], FloatArray], n: Any) -> float:
@@ -244,10 +245,10 @@ def _revolution_closed(rev: Revolution) -> bool:
 def _edges_close(e0: FloatArray, e1: FloatArray, tol: float) -> bool:
     """True when opposite boundary edges e0, e1 (k, 3) make the surface closed in that direction."""
     def same(a: FloatArray, b: FloatArray) -> bool:
-        return bool(np.max(np.linalg.norm(a - b, axis=-1)) <= tol)
+        return bool(np.max(v3.norm(a - b)) <= tol)
 
     def point(a: FloatArray) -> bool:
-        return bool(np.max(np.linalg.norm(a - a.mean(axis=0), axis=-1)) <= tol)
+        return bool(np.max(v3.norm(a - a.mean(axis=0))) <= tol)
 
     return (same(e0, e1) or same(e0, e1[::-1]) or (point(e0) and point(e1))
             or (same(e0, e0[::-1]) and same(e1, e1[::-1])))
@@ -333,7 +334,7 @@ def volume(surface: Surface, n: Any = None) -> float | None:
     centre = surface.grid(np.linspace(u0, u1, 9), np.linspace(v0, v1, 9)).reshape(-1, 3).mean(axis=0)
 
     def flux(q: FloatArray, d: Derivatives) -> FloatArray:
-        out: FloatArray = np.einsum("...i,...i->...", q - centre, np.cross(d.Qu, d.Qv)) / 3.0
+        out: FloatArray = v3.dot(q - centre, v3.cross(d.Qu, d.Qv)) / 3.0
         return out
 
     return abs(_integrate(surface, flux, n))

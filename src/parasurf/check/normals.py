@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _vec as v3
 from ..kernel import distance as kernel_distance
 from ..kernel import project as kernel_project
 from .bounds import Bounds
@@ -59,8 +60,8 @@ class _KernelSide:
 
 def angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Orientation-insensitive angle between unit vectors (N, 3), accurate near 0."""
-    cross = np.linalg.norm(np.cross(a, b), axis=-1)
-    dot = np.abs(np.einsum("ij,ij->i", a, b))
+    cross = v3.norm(v3.cross(a, b))
+    dot = np.abs(v3.dot(a, b))
     return np.arctan2(cross, dot)
 
 
@@ -78,7 +79,7 @@ def _switch_edges(samples: Samples, feet: Feet, side: _KernelSide, usable: np.nd
             continue
         u, v, _, _, _ = kernel_project.project(face, points[chosen], None, samples.size)
         local = kernel_distance.local_props(face.surface, u, v)
-        d = np.linalg.norm(points[chosen] - local.points, axis=-1)
+        d = v3.norm(points[chosen] - local.points)
         with np.errstate(invalid="ignore"):
             a = angle(samples.normals[chosen], local.normals)
         take = (d <= feet.distance[chosen] + bounds.distance) & (a < side.angle[chosen])
@@ -96,7 +97,7 @@ def _curvature_error(samples: Samples, side: _KernelSide, usable: np.ndarray) ->
     both = usable & np.isfinite(side.gaussian) & np.isfinite(side.mean) & np.isfinite(k) & np.isfinite(h)
     if not np.any(both):
         return None
-    sign = np.sign(np.einsum("ij,ij->i", samples.normals[both], side.normals[both]))
+    sign = np.sign(v3.dot(samples.normals[both], side.normals[both]))
     principal = np.abs(h[both]) + np.sqrt(np.maximum(h[both] ** 2 - k[both], 0.0))
     kappa = max(1.0 / samples.size, float(np.max(principal)))
     error_h = np.abs(h[both] - sign * side.mean[both]) / kappa

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _vec as v3
 from ..kernel import distance as kernel_distance
 from ..kernel import evaluate, topo
 from ..kernel import local as kernel_local
@@ -198,7 +199,7 @@ def evaluate_feet(feet: Feet, samples: Samples) -> Feet:
                                                            feet.distance[index], samples.size, feet.local, int(j),
                                                            jet=_jet(feet, index)))
     r = samples.points - feet.points
-    feet.distance = np.sqrt(np.einsum("ij,ij->i", r, r))
+    feet.distance = np.sqrt(v3.dot(r, r))
     feet.shape_measured = np.zeros(n, dtype=bool)
     return feet
 
@@ -215,8 +216,7 @@ def reproject(feet: Feet, samples: Samples, tolerances: Tolerances) -> Feet:
     """Re-project by OCP, on its face, every foot that is not a true foot point and not clipped."""
     residual = samples.points - feet.points
     with np.errstate(invalid="ignore"):
-        across = np.linalg.norm(residual - np.einsum("ij,ij->i", residual, feet.normals)[:, None] * feet.normals,
-                                axis=-1)
+        across = v3.norm(residual - v3.dot(residual, feet.normals)[:, None] * feet.normals)
     # a NaN normal counts as not verified
     not_foot = ~(across <= tolerances.foot_residual * feet.distance + tolerances.rounding * samples.size)
     for i in np.nonzero(not_foot & ~feet.clipped)[0]:

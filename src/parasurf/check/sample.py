@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .. import _vec as v3
 from ..analytic import _validate
 from ..analytic.base import Surface
 from ..analytic.differential import mean_gaussian
@@ -105,9 +106,9 @@ def creases(surface: Surface, us: np.ndarray, vs: np.ndarray, tolerances: Tolera
     q_v = surface.grid(np.linspace(u0, u1, _SEAM_SAMPLES), np.array([v0, v1]))
     boundary = np.concatenate([q_u.reshape(-1, 3), q_v.reshape(-1, 3)])
     tol = tolerances.crease * float(np.linalg.norm(np.ptp(boundary, axis=0)))
-    if np.max(np.linalg.norm(q_u[0] - q_u[1], axis=-1)) <= tol:
+    if np.max(v3.norm(q_u[0] - q_u[1])) <= tol:
         cu[[0, -1]] = True
-    if np.max(np.linalg.norm(q_v[:, 0] - q_v[:, 1], axis=-1)) <= tol:
+    if np.max(v3.norm(q_v[:, 0] - q_v[:, 1])) <= tol:
         cv[[0, -1]] = True
     return (cu[:, None] | cv[None, :]).ravel()
 
@@ -118,8 +119,8 @@ def sample(surface: Surface, grid: tuple[int, int], tolerances: Tolerances) -> S
     us, vs = sample_params(u0, u1, grid[0]), sample_params(v0, v1, grid[1])
     points = surface.grid(us, vs).reshape(-1, 3)
     derivatives = surface.grid_derivatives(us, vs)
-    normals = np.cross(derivatives.Qu, derivatives.Qv).reshape(-1, 3)
-    length = np.linalg.norm(normals, axis=-1)
+    normals = v3.cross(derivatives.Qu, derivatives.Qv).reshape(-1, 3)
+    length = v3.norm(normals)
     if length.max() > 0:
         degenerate = ~(length > tolerances.degenerate_normal * length.max())
     else:

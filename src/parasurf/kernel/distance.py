@@ -22,6 +22,7 @@ from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 from OCP.GeomLProp import GeomLProp_SLProps
 from OCP.gp import gp_Pnt
 
+from .. import _vec as v3
 from . import convert, topo
 
 __all__ = ["LocalProps", "local_props", "project_on_face", "SurfaceProjection", "shape_distance", "FaceSetDistance",
@@ -162,7 +163,7 @@ class FaceSetDistance:
 
 def _box_distance(P: np.ndarray, box: np.ndarray) -> np.ndarray:
     d = np.maximum(np.maximum(box[0] - P, P - box[1]), 0.0)
-    return np.sqrt(np.einsum("ij,ij->i", d, d))
+    return np.sqrt(v3.dot(d, d))
 
 
 def face_distances(shape, points: np.ndarray) -> np.ndarray:

@@ -33,6 +33,7 @@ from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
 from OCP.GeomAdaptor import GeomAdaptor_Curve, GeomAdaptor_Surface
 from OCP.GeomConvert import GeomConvert
 
+from .. import _vec as v3
 from ..analytic import basis, quadrature
 from . import convert, memo, topo
 from .distance import SurfaceProjection
@@ -633,9 +634,9 @@ def _unwrap(surf):
 def _rotation_frame(d: np.ndarray) -> np.ndarray:
     """An orthonormal frame (3, 3) (d, e1, e2) with d x e1 = e2: rotating by U about d maps
     a d + b1 e1 + b2 e2 to a d + (b1 cos U - b2 sin U) e1 + (b1 sin U + b2 cos U) e2."""
-    e1 = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 = v3.cross(d, np.array([1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0]))
     e1 /= np.linalg.norm(e1)
-    return np.array([d, e1, np.cross(d, e1)])
+    return np.array([d, e1, v3.cross(d, e1)])
 
 
 def _turned(a, b1, b2, c, s, k: int, F: np.ndarray) -> np.ndarray:
@@ -802,12 +803,12 @@ def _turned_box(A: np.ndarray, F: np.ndarray, points: np.ndarray, lo: float, hi:
     w = points - A
     axial = _dot3(w, F[0])
     radial = w - axial[:, None] * F[0]
-    lengths = np.linalg.norm(radial, axis=-1)
+    lengths = v3.norm(radial)
     radius = float(np.max(lengths))
     start = 0.0
     if radius > 0.0:
         unit = radial[int(np.argmax(lengths))] / radius
-        if np.all(np.linalg.norm(radial - lengths[:, None] * unit, axis=-1) <= 1e-12 * radius):
+        if np.all(v3.norm(radial - lengths[:, None] * unit) <= 1e-12 * radius):
             start = float(np.arctan2(unit @ F[2], unit @ F[1]))
         else:
             lo, hi = 0.0, 2.0 * np.pi
@@ -981,7 +982,7 @@ def face_integrals(fg: FaceGeom, converged: float = 1e-14, max_nodes: int = 8192
     bu, bv = face_breaks(fg)
 
     def normal_length(us, vs):
-        return np.concatenate([np.linalg.norm(np.cross(su, sv), axis=-1)
+        return np.concatenate([v3.norm(v3.cross(su, sv))
                                for _, (_, su, sv) in grid_blocks(fg, us, vs, 1)])
 
     # A face exact in a direction is a curve turned (U) or slid (V) along it: |N| is the same
@@ -1029,11 +1030,11 @@ class _Limits:
 def _integrands(S: np.ndarray, Su: np.ndarray, Sv: np.ndarray, centre: np.ndarray) -> np.ndarray:
     """The 15 integrands at each point, (N, 15): [|N|, (S - c) . N, |(S - c) . N|, N (3),
     (S - c) |N| (3), (S - c) ⊙ N (3), (S - c)² ⊙ N (3)] about ``centre`` c, N = S_U x S_V."""
-    n = np.cross(Su, Sv)
+    n = v3.cross(Su, Sv)
     d = S - centre
     out = np.empty((S.shape[0], 15))
-    out[:, 0] = np.sqrt(np.einsum("ij,ij->i", n, n))
-    out[:, 1] = np.einsum("ij,ij->i", d, n)
+    out[:, 0] = np.sqrt(v3.dot(n, n))
+    out[:, 1] = v3.dot(d, n)
     np.abs(out[:, 1], out=out[:, 2])
     out[:, 3:6] = n
     np.multiply(d, out[:, :1], out=out[:, 6:9])

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _vec as v3
 from . import distance as kernel_distance
 
 __all__ = ["LocalCheck", "SPREAD", "FARTHEST", "local_props"]
@@ -75,17 +76,17 @@ class LocalCheck:
 def _numpy_props(d: list[np.ndarray]) -> tuple[kernel_distance.LocalProps, np.ndarray]:
     """LocalProps from [S, S_u, S_v, S_uu, S_uv, S_vv] (each (N, 3)) and the singular mask (N,)."""
     s, su, sv, suu, suv, svv = d
-    cross = np.cross(su, sv)
-    w = np.sqrt(np.einsum("ij,ij->i", cross, cross))
-    e = np.einsum("ij,ij->i", su, su)
-    f = np.einsum("ij,ij->i", su, sv)
-    g = np.einsum("ij,ij->i", sv, sv)
+    cross = v3.cross(su, sv)
+    w = np.sqrt(v3.dot(cross, cross))
+    e = v3.dot(su, su)
+    f = v3.dot(su, sv)
+    g = v3.dot(sv, sv)
     singular = ~(w > SINGULAR * (e + g))
     with np.errstate(invalid="ignore", divide="ignore"):
         normal = cross / w[:, None]
-        lm = np.einsum("ij,ij->i", normal, suu)
-        mm = np.einsum("ij,ij->i", normal, suv)
-        nm = np.einsum("ij,ij->i", normal, svv)
+        lm = v3.dot(normal, suu)
+        mm = v3.dot(normal, suv)
+        nm = v3.dot(normal, svv)
         det = e * g - f * f
         gaussian = (lm * nm - mm * mm) / det
         mean = (e * nm - 2.0 * f * mm + g * lm) / (2.0 * det)
@@ -118,12 +119,12 @@ def _chosen(n: int, far: np.ndarray) -> np.ndarray:
 
 def _differences(mine: kernel_distance.LocalProps, kernel: kernel_distance.LocalProps, size: float):
     """(largest point difference / size, agrees) of numpy against the kernel at the same feet."""
-    point = float(np.max(np.linalg.norm(mine.points - kernel.points, axis=-1))) / size
+    point = float(np.max(v3.norm(mine.points - kernel.points))) / size
     both = ~np.isnan(kernel.normals[:, 0])
     if np.any(np.isnan(mine.normals[both, 0])) or np.any(~np.isnan(mine.normals[~both, 0])):
         return point, False
-    dot = np.abs(np.einsum("ij,ij->i", mine.normals[both], kernel.normals[both]))
-    turn = np.linalg.norm(np.cross(mine.normals[both], kernel.normals[both]), axis=-1)
+    dot = np.abs(v3.dot(mine.normals[both], kernel.normals[both]))
+    turn = v3.norm(v3.cross(mine.normals[both], kernel.normals[both]))
     angle = float(np.max(np.arctan2(turn, dot), initial=0.0))
     curved = both & ~np.isnan(kernel.gaussian)
     if np.any(np.isnan(mine.gaussian[curved])):

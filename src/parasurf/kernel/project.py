@@ -18,6 +18,7 @@ from OCP.BRepGProp import BRepGProp_Face
 from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 from OCP.gp import gp_Pnt, gp_Vec
 
+from .. import _vec as v3
 from ..errors import KernelError
 from . import convert, guard, topo
 
@@ -33,7 +34,7 @@ _SEED_DOUBT = 1e-6
 def box_distance(P: np.ndarray, box: np.ndarray) -> np.ndarray:
     """Distance from points (N, 3) to an axis-aligned box (2, 3); 0 inside."""
     d = np.maximum(np.maximum(box[0] - P, P - box[1]), 0.0)
-    return np.linalg.norm(d, axis=-1)
+    return v3.norm(d)
 
 
 def _wrap_clip(fg: FaceGeom, U: np.ndarray, V: np.ndarray):
@@ -79,12 +80,12 @@ def _grid_seeds(fg: FaceGeom, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _grid_restarts(fg: FaceGeom, p: np.ndarray, r: np.ndarray, size: float):
     """Points whose seed residual r (N, 3) exceeds ``_SEED_DOUBT * size`` and whose nearest grid
     point is nearer than the seed: their indices into ``p`` and the grid's (U, V) for them."""
-    d_seed = np.linalg.norm(r, axis=-1)
+    d_seed = v3.norm(r)
     doubt = np.nonzero(~(d_seed <= _SEED_DOUBT * size))[0]
     if not doubt.size:
         return doubt, np.empty(0), np.empty(0)
     ug, vg = _grid_seeds(fg, p[doubt])
-    d_grid = np.linalg.norm(fg.derivatives(ug, vg, 0)[0] - p[doubt], axis=-1)
+    d_grid = v3.norm(fg.derivatives(ug, vg, 0)[0] - p[doubt])
     nearer = d_grid < d_seed[doubt]
     return doubt[nearer], ug[nearer], vg[nearer]
 
@@ -101,12 +102,12 @@ def _newton_step(fg: FaceGeom, u, v, p, derivs):
     steps taken and their length in model units (N,)."""
     S, Su, Sv, Suu, Suv, Svv = derivs
     r = S - p
-    gu_, gv_ = np.einsum("ij,ij->i", Su, r), np.einsum("ij,ij->i", Sv, r)
-    guu, guv, gvv = (np.einsum("ij,ij->i", Su, Su), np.einsum("ij,ij->i", Su, Sv),
-                     np.einsum("ij,ij->i", Sv, Sv))
-    a = guu + np.einsum("ij,ij->i", r, Suu)
-    b = guv + np.einsum("ij,ij->i", r, Suv)
-    c = gvv + np.einsum("ij,ij->i", r, Svv)
+    gu_, gv_ = v3.dot(Su, r), v3.dot(Sv, r)
+    guu, guv, gvv = (v3.dot(Su, Su), v3.dot(Su, Sv),
+                     v3.dot(Sv, Sv))
+    a = guu + v3.dot(r, Suu)
+    b = guv + v3.dot(r, Suv)
+    c = gvv + v3.dot(r, Svv)
     det = a * c - b * b
     # Gauss-Newton where the full Hessian is not positive definite (far from the foot)
     bad = (det <= 0) | (a <= 0)
@@ -140,7 +141,7 @@ def _closed_form(fg: FaceGeom, P: np.ndarray):
     U, V = fg.foot_params(P)
     U, V, clipped = _wrap_clip(fg, U, V)
     r = P - fg.derivatives(U, V, 0)[0]
-    return U, V, np.sqrt(np.einsum("ij,ij->i", r, r)), clipped, np.ones(P.shape[0], dtype=bool)
+    return U, V, np.sqrt(v3.dot(r, r)), clipped, np.ones(P.shape[0], dtype=bool)
 
 
 #: a foot whose last Newton step moved at most this share of the part size keeps the derivatives
@@ -233,7 +234,7 @@ def project(fg: FaceGeom, P: np.ndarray, seeds: tuple[np.ndarray, np.ndarray] | 
     rest = np.nonzero(~converged)[0]
     if rest.size:
         S_final[rest] = fg.derivatives(U[rest], V[rest], 0)[0]
-    found = (U, V, np.linalg.norm(P - S_final, axis=-1), clipped | _on_boundary(fg, U, V), converged)
+    found = (U, V, v3.norm(P - S_final), clipped | _on_boundary(fg, U, V), converged)
     if not jet:
         return found
     return (*found, kept, has_jet) if kept is not None else (*found, np.empty((6, 0, 3)), has_jet)
