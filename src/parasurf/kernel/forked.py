@@ -19,10 +19,12 @@ Where the platform cannot fork, :func:`start` returns None and the caller runs t
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import io
 import os
 import signal
 import threading
+import time
 from multiprocessing import connection, reduction
 from typing import Any
 
@@ -45,22 +47,28 @@ def shape_bytes(shape) -> bytes:
 def shape_from_bytes(data: bytes) -> TopoDS_Shape:
     """The shape :func:`shape_bytes` wrote."""
     shape = TopoDS_Shape()
-    BinTools.Read_s(shape, io.BytesIO(data))
+    try:
+        BinTools.Read_s(shape, io.BytesIO(data))
+    except Exception as exc:  # noqa: BLE001 - OCCT's Storage errors have no common Python base
+        raise ValueError(f"shape_from_bytes: no shape in the data ({type(exc).__name__})") from None
     if shape.IsNull():
         raise ValueError("shape_from_bytes: no shape in the data")
     return shape
 
 
 class Job:
-    """A function running in a child of the helper: its pid, and the connection it answers on.
+    """A function running in a child of the helper, and the connection it answers on.
 
-    The child sends one ``("value", result)``; after the child has exited the helper sends
-    ``("exit", code)`` (negative: the signal that ended it), as ``multiprocessing`` gives it.
+    On that connection the helper sends ``("pid", pid)`` once the child is forked (the caller
+    does not wait for it), the child one ``("value", result)``, and, after the child has
+    exited, the helper ``("exit", code)`` (negative: the signal that ended it), as
+    ``multiprocessing`` gives it. The pid and the child's answer may come in either order.
     """
 
-    def __init__(self, pid: int, conn) -> None:
-        self.pid = pid
+    def __init__(self, conn) -> None:
         self._conn = conn
+        self._pid: int | None = None
+        self._answer: tuple[str, Any] | None = None
         self._done = False
 
     @property
@@ -68,28 +76,52 @@ class Job:
         """Whether the job has neither answered nor been stopped."""
         return not self._done
 
+    def _read(self) -> None:
+        """One message: the pid, or the answer (an EOF is the helper gone: an unknown exit)."""
+        try:
+            kind, value = self._conn.recv()
+        except (EOFError, OSError):
+            kind, value = "exit", None
+        if kind == "pid":
+            self._pid = int(value)
+        elif self._answer is None:
+            self._answer = (kind, value)
+
+    @property
+    def pid(self) -> int | None:
+        """The child's pid (waits for the helper to have forked it); None if the helper is gone."""
+        while self._pid is None and not self._done and self._answer != ("exit", None):
+            self._read()
+        return self._pid
+
     def result(self, timeout: float) -> tuple[str, Any]:
         """``("value", result)``, ``("exit", code)`` (the child died before answering; None: unknown)
         or ``("timeout", None)`` when nothing came within ``timeout`` seconds (the job is then killed)."""
         if self._done:
             raise RuntimeError("Job.result: the job has already given its result")
-        try:
-            if not self._conn.poll(max(0.0, timeout)):
+        deadline = time.monotonic() + max(0.0, timeout)
+        while self._answer is None:
+            try:
+                ready = self._conn.poll(max(0.0, deadline - time.monotonic()))
+            except OSError:
+                ready = True           # read it: the EOF says the helper is gone
+            if not ready:
                 self.kill()
                 return "timeout", None
-            kind, value = self._conn.recv()
-        except (EOFError, OSError):     # the helper is gone: nobody can say how the job ended
-            kind, value = "exit", None
+            self._read()
+        answer = self._answer
         self.close()
-        return kind, value
+        return answer
 
     def kill(self) -> None:
         """Stop the job if it still runs (it answers nothing more)."""
-        if not self._done:
-            # the job holds its connection open while it lives, so an unanswered one still runs:
-            # its pid is not yet anybody else's
-            with contextlib.suppress(ProcessLookupError, PermissionError):
-                os.kill(self.pid, signal.SIGKILL)
+        if not self._done and self._answer is None:
+            pid = self.pid
+            # the helper reports an exit only after the child's answer or its death, so a job
+            # that has not answered still runs (or is a zombie): its pid is nobody else's
+            if pid is not None and self._answer is None and not self._conn.poll(0):
+                with contextlib.suppress(ProcessLookupError, PermissionError):
+                    os.kill(pid, signal.SIGKILL)
         self.close()
 
     def close(self) -> None:
@@ -130,10 +162,9 @@ class _Helper:
             with self.lock:
                 self.conn.send((function, args))
                 reduction.send_handle(self.conn, child_end.fileno(), self.pid)
-                pid = self.conn.recv()
         finally:
             child_end.close()
-        return Job(pid, job_end)
+        return Job(job_end)
 
 
 _helper: _Helper | None = None
@@ -189,6 +220,7 @@ def _exit_code(status: int) -> int:
 
 def _run_job(fd: int, function, args: tuple) -> None:
     """A job (a child of the helper): run, answer, exit."""
+    faulthandler.disable()     # a crash is the caller's one-line report (its signal), not a traceback dump here
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     conn = connection.Connection(fd)
     code = 1
@@ -231,8 +263,10 @@ def _serve(control) -> None:
             if pidfd_open is not None:
                 with contextlib.suppress(OSError):
                     pidfd = pidfd_open(pid)
-            jobs[pid] = (connection.Connection(fd), pidfd)
-            control.send(pid)
+            end = connection.Connection(fd)
+            with contextlib.suppress(OSError):
+                end.send(("pid", pid))
+            jobs[pid] = (end, pidfd)
         for pid in list(jobs):
             done, status = os.waitpid(pid, os.WNOHANG)
             if done:

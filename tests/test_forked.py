@@ -1,0 +1,129 @@
+"""Jobs in children of the helper process (parasurf/kernel/forked.py)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from parasurf.kernel import forked, topo
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+
+
+def _parent_of(pid: int) -> int:
+    with open(f"/proc/{pid}/stat") as f:
+        return int(f.read().rsplit(")", 1)[1].split()[1])
+
+
+def _runs(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def _gone(pid: int, settle: float = 10.0) -> bool:
+    deadline = time.monotonic() + settle
+    while _runs(pid):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.01)
+    return True
+
+
+def job_answer(x, y):
+    return {"sum": x + y, "parent": os.getppid(), "pid": os.getpid()}
+
+
+def job_sleep(seconds):
+    time.sleep(seconds)
+    return "woke"
+
+
+def job_crash():
+    os.kill(os.getpid(), signal.SIGSEGV)
+
+
+def job_raise():
+    raise RuntimeError("boom")
+
+
+def job_volume(data):
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    g = GProp_GProps()
+    BRepGProp.VolumeProperties_s(forked.shape_from_bytes(data), g)
+    return g.Mass()
+
+
+def test_a_job_answers_from_a_child_of_the_helper_not_of_the_caller():
+    job = forked.start(job_answer, 2, 3)
+    kind, value = job.result(60.0)
+    assert (kind, value["sum"]) == ("value", 5)
+    helper = forked.helper_pid()
+    assert value["parent"] == helper != os.getpid() and _parent_of(helper) == os.getpid()
+    again = forked.start(job_answer, 1, 1).result(60.0)[1]
+    assert again["parent"] == helper and again["pid"] != value["pid"]     # one helper, a child per job
+
+
+def test_a_shape_goes_to_the_job_exactly():
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+
+    box = BRepPrimAPI_MakeBox(1.5, 2.0, 3.25).Shape()
+    assert forked.start(job_volume, forked.shape_bytes(box)).result(60.0) == ("value", 1.5 * 2.0 * 3.25)
+    assert topo.count(forked.shape_from_bytes(forked.shape_bytes(box)), "face") == 6
+    with pytest.raises(ValueError, match="no shape"):
+        forked.shape_from_bytes(b"")
+
+
+def test_a_dead_job_is_reported_with_its_signal_or_exit_code():
+    assert forked.start(job_crash).result(60.0) == ("exit", -signal.SIGSEGV)
+    assert forked.start(job_raise).result(60.0) == ("exit", 1)
+
+
+def test_a_job_over_its_time_is_killed():
+    job = forked.start(job_sleep, 60.0)
+    started = time.monotonic()
+    assert job.result(0.2) == ("timeout", None)
+    assert time.monotonic() - started < 30.0 and _gone(job.pid) and not job.running
+    with pytest.raises(RuntimeError, match="already"):
+        job.result(1.0)
+
+
+_EXITS = r"""
+import sys
+from parasurf.kernel import forked
+from tests.test_forked import job_sleep
+job = forked.start(job_sleep, 60.0)
+print(forked.helper_pid(), job.pid, flush=True)
+"""
+
+
+def test_the_helper_and_its_jobs_end_with_the_caller():
+    done = subprocess.run([sys.executable, "-c", _EXITS], capture_output=True, text=True, timeout=120, check=True,
+                          cwd=os.path.dirname(os.path.dirname(__file__)))
+    helper, job = (int(x) for x in done.stdout.split())
+    assert _gone(helper) and _gone(job)
+
+
+def test_a_forked_caller_starts_a_helper_of_its_own():
+    forked.start(job_answer, 0, 0).result(60.0)
+    mine = forked.helper_pid()
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            value = forked.start(job_answer, 0, 0).result(60.0)[1]
+            os.write(write, f"{forked.helper_pid()} {value['parent']}".encode())
+        finally:
+            os._exit(0)
+    os.close(write)
+    theirs, parent = (int(x) for x in os.read(read, 100).split())
+    os.waitpid(pid, 0)
+    assert theirs == parent != mine and forked.helper_pid() == mine
