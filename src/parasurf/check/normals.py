@@ -93,16 +93,23 @@ def _switch_edges(samples: Samples, feet: Feet, side: _KernelSide, usable: np.nd
 
 def _curvature_error(samples: Samples, side: _KernelSide, usable: np.ndarray) -> float | None:
     """max(|dH| / kappa, |dK| / kappa^2) over the points with both curvatures (see the module)."""
-    h, k = samples.mean, samples.gaussian
-    both = usable & np.isfinite(side.gaussian) & np.isfinite(side.mean) & np.isfinite(k) & np.isfinite(h)
+    both = usable & np.isfinite(side.gaussian) & np.isfinite(side.mean)
+    both &= np.isfinite(samples.gaussian) & np.isfinite(samples.mean)
     if not np.any(both):
         return None
-    sign = np.sign(v3.dot(samples.normals[both], side.normals[both]))
-    principal = np.abs(h[both]) + np.sqrt(np.maximum(h[both] ** 2 - k[both], 0.0))
+    h, k, normals, side_normals, side_h, side_k = (_where(x, both) for x in (
+        samples.mean, samples.gaussian, samples.normals, side.normals, side.mean, side.gaussian))
+    sign = np.sign(v3.dot(normals, side_normals))
+    principal = np.abs(h) + np.sqrt(np.maximum(h ** 2 - k, 0.0))
     kappa = max(1.0 / samples.size, float(np.max(principal)))
-    error_h = np.abs(h[both] - sign * side.mean[both]) / kappa
-    error_k = np.abs(k[both] - side.gaussian[both]) / kappa ** 2
+    error_h = np.abs(h - sign * side_h) / kappa
+    error_k = np.abs(k - side_k) / kappa ** 2
     return float(max(np.max(error_h), np.max(error_k)))
+
+
+def _where(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``x[mask]``, or ``x`` itself when the mask is all True (no copy of the common case)."""
+    return x if mask.all() else x[mask]
 
 
 def compare(samples: Samples, feet: Feet, bounds: Bounds, covered: np.ndarray | None = None) -> NormalComparison:
@@ -116,10 +123,13 @@ def compare(samples: Samples, feet: Feet, bounds: Bounds, covered: np.ndarray | 
     if covered is not None:
         usable &= np.asarray(covered, dtype=bool).ravel()
     side = _KernelSide(np.full(feet.face.size, np.nan), feet.normals.copy(), feet.gaussian.copy(), feet.mean.copy())
-    side.angle[usable] = angle(samples.normals[usable], side.normals[usable])
+    if usable.all():
+        side.angle = angle(samples.normals, side.normals)
+    else:
+        side.angle[usable] = angle(samples.normals[usable], side.normals[usable])
     switched = _switch_edges(samples, feet, side, usable, bounds) if len(feet.faces) > 1 else 0
     return NormalComparison(
-        max_angle=float(np.max(side.angle[usable])) if np.any(usable) else None,
+        max_angle=float(np.max(_where(side.angle, usable))) if np.any(usable) else None,
         max_curvature=_curvature_error(samples, side, usable),
         degenerate=int(np.count_nonzero(samples.degenerate | ~kernel_defined)),
         creases=int(np.count_nonzero(samples.creases)),
