@@ -86,7 +86,9 @@ class BrepBuild:
         Decisions and kernel remarks worth reporting (fits, repairs, self-intersection).
     face_param : callable or None
         ``face_param(u, v) -> (..., 2)``: the B-rep face's (U, V) for analytic (u, v), vectorized,
-        when the shape has one face whose parametrisation corresponds to the analytic one; else None.
+        when one face carries the whole analytic surface with a parametrisation that corresponds
+        (the only face, or a capped solid's lateral face beside its caps: the cross-check finds
+        which by evaluating it, :func:`parasurf.check.project.bulk`); else None.
     self_intersecting : bool
         The input self-intersects (a profile crossing its axis, built with ``solid=False``): the
         shape was built as requested and ``BRepCheck_Analyzer`` may call it invalid.
@@ -212,8 +214,6 @@ def build(surface, *, solid="auto", thickness=None, side="outside", tolerance=No
             fp = None
             notes.append("moved by a non-rigid affine map: geometry converted to NURBS (exact)")
     shape = guard.checked(shape, f"build {b.kind}", notes=notes, allow_invalid=b.self_intersecting)
-    if topo.count(shape, "face") != 1:
-        fp = None
     return BrepBuild(shape, bool(b.exact), float(b.tolerance), b.kind, notes, fp,
                      b.self_intersecting, b.fit_seconds)
 

@@ -112,12 +112,37 @@ def read_faces(shape) -> list:
     return faces
 
 
-def _seeds(samples: Samples, faces: list, face_param: Callable | None):
-    """The build's foot parameters of the samples, for a single face that has no closed-form foot."""
-    if face_param is None or len(faces) != 1 or faces[0].foot is not None:
+#: analytic samples on which :func:`_seeds` finds the face ``face_param`` parametrizes
+_SEED_PROBES = 25
+
+
+def _seed_face(samples: Samples, faces: list, face_param: Callable, bound: float) -> int | None:
+    """The face whose (U, V) ``face_param`` gives: the one face without a closed-form foot whose
+    geometry at ``face_param(u, v)`` is within the distance ``bound`` of the analytic point Q(u, v)
+    on probes over the grid (a capped solid's lateral face beside its planar caps), else None."""
+    candidates = [k for k, f in enumerate(faces) if f.foot is None and f.evaluate is not None]
+    if len(faces) == 1 or not candidates:
+        return candidates[0] if len(faces) == 1 and candidates else None
+    n = samples.points.shape[0]
+    probes = np.unique(np.linspace(0, n - 1, _SEED_PROBES).round().astype(int))
+    u, v = samples.parameters()
+    uv = np.asarray(face_param(u[probes], v[probes]), dtype=float).reshape(-1, 2)
+    tol = max(bound, 1e-9 * samples.size)
+    found = [k for k in candidates
+             if np.all(v3.norm(faces[k].derivatives(uv[:, 0], uv[:, 1], 0)[0] - samples.points[probes]) <= tol)]
+    return found[0] if len(found) == 1 else None
+
+
+def _seeds(samples: Samples, faces: list, face_param: Callable | None, bound: float):
+    """(face index, (U, V) of every sample) from the build's ``face_param``, for the face it
+    parametrizes when that face has no closed-form foot (:func:`_seed_face`); else None."""
+    if face_param is None:
+        return None
+    k = _seed_face(samples, faces, face_param, bound)
+    if k is None:
         return None
     seeds = np.asarray(face_param(*samples.parameters()), dtype=float)
-    return seeds[..., 0], seeds[..., 1]
+    return k, (seeds[..., 0].ravel(), seeds[..., 1].ravel())
 
 
 def _project_per_point(face: evaluate.FaceGeom, points: np.ndarray):
@@ -127,47 +152,97 @@ def _project_per_point(face: evaluate.FaceGeom, points: np.ndarray):
             np.zeros(len(found), dtype=bool))
 
 
+def _first_faces(points: np.ndarray, faces: list, boxes: np.ndarray, bound: float, size: float) -> np.ndarray:
+    """The face each point (N, 3) is projected onto first: the one with the nearest box, and among
+    faces whose boxes it lies in (or as near, within ``bound``) the nearest by a quick measure:
+    the closed-form foot's distance, or the nearest node of the face's search grid (the k-d
+    tree the unseeded projection starts from anyway)."""
+    first = np.argmin(boxes, axis=0)
+    near = boxes <= boxes[first, np.arange(points.shape[0])] + bound
+    tied = np.count_nonzero(near, axis=0) > 1
+    if not np.any(tied):
+        return first
+    best = np.full(points.shape[0], np.inf)
+    for k, face in enumerate(faces):
+        index = np.nonzero(tied & near[k])[0]
+        if index.size == 0 or face.evaluate is None:
+            continue
+        if face.foot is not None:
+            d = kernel_project.project(face, points[index], None, size)[2]
+        else:
+            d, _ = kernel_project._face_grid(face)[0].query(points[index])
+        better = d < best[index]
+        best[index[better]], first[index[better]] = d[better], k
+    return first
+
+
 def bulk(samples: Samples, faces: list, face_param: Callable | None, bound: float) -> Feet:
-    """The nearest foot of every sample over all faces, nearest boxes first (numpy distances)."""
-    points, size, n = samples.points, samples.size, samples.points.shape[0]
-    seeds = _seeds(samples, faces, face_param)
+    """The nearest foot of every sample over all faces (numpy distances).
+
+    Each sample is projected first onto the face it was built on (``face_param``'s, all of them)
+    or else its likeliest face (:func:`_first_faces`), then onto every other face whose box is
+    within its distance so far (plus ``bound``): a nearer face always passes that test, and a
+    sample on its face sees few others: only faces whose box holds it and whose search grid
+    comes near enough (:func:`parasurf.kernel.project.grid_lower_bound`).
+    """
+    points, n = samples.points, samples.points.shape[0]
+    seeded = _seeds(samples, faces, face_param, bound)
+    seed_face, seeds = seeded if seeded is not None else (None, None)
     feet = Feet(faces, np.full(n, -1), np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.full(n, np.inf))
     feet.has_jet = np.zeros(n, dtype=bool)
-    order = [0] if len(faces) == 1 else np.argsort([float(np.min(kernel_project.box_distance(points, f.box)))
-                                                     for f in faces])
-    for k in order:
-        face = faces[k]
-        if len(faces) == 1:   # every point's nearest face
-            candidates = np.arange(n)
-        else:
-            candidates = np.nonzero(kernel_project.box_distance(points, face.box) <= feet.distance + bound)[0]
-        if candidates.size == 0:
-            continue
-        if face.evaluate is None:
-            # per-point OCP calls are slow: skip points already within the bound on another face
-            # (their verdict cannot change; the nearest face stays the one they lie on)
-            candidates = candidates[~(feet.distance[candidates] <= bound)]
-            feet.unsupported.append(int(k))
-            if candidates.size == 0:
-                continue
-            d, u, v, clip = _project_per_point(face, points[candidates])
-            jet, has_jet = None, np.zeros(candidates.size, dtype=bool)
-        else:
-            seed = None if seeds is None else (seeds[0][candidates], seeds[1][candidates])
-            u, v, d, clip, _, jet, has_jet = kernel_project.project(face, points[candidates], seed, size, jet=True)
-        nearer = d < feet.distance[candidates]
-        index = candidates[nearer]
-        feet.distance[index], feet.face[index] = d[nearer], k
-        feet.u[index], feet.v[index], feet.clipped[index] = u[nearer], v[nearer], clip[nearer]
-        feet.has_jet[index] = has_jet[nearer]
-        if jet is not None and np.any(has_jet[nearer]):
-            if index.size == n:       # one face, every point: its arrays as they are
-                feet.jet = jet
-            else:
-                if feet.jet.shape[1] != n:
-                    feet.jet = np.empty((6, n, 3))
-                feet.jet[:, index] = jet[:, nearer]
+    if len(faces) == 1:
+        _onto(feet, samples, 0, np.arange(n), seeds, bound)
+        return feet
+    boxes = np.stack([kernel_project.box_distance(points, f.box) for f in faces])      # (faces, N)
+    if seed_face is not None:
+        first = np.full(n, seed_face)
+        _onto(feet, samples, seed_face, np.arange(n), seeds, bound)
+    else:
+        first = _first_faces(points, faces, boxes, bound, samples.size)
+        for k in np.unique(first):
+            _onto(feet, samples, int(k), np.nonzero(first == k)[0], None, bound)
+    for k in np.argsort(boxes.min(axis=1)):
+        candidates = np.nonzero((boxes[k] <= feet.distance + bound) & (first != k))[0]
+        if candidates.size and faces[k].evaluate is not None and faces[k].foot is None:
+            # (a Newton face) inside its box but far from every node of its grid: not nearer than the foot had
+            near = kernel_project.grid_lower_bound(faces[k], points[candidates]) <= feet.distance[candidates] + bound
+            candidates = candidates[near]
+        if candidates.size:
+            _onto(feet, samples, int(k), candidates, None, bound)
     return feet
+
+
+def _onto(feet: Feet, samples: Samples, k: int, candidates: np.ndarray, seeds, bound: float) -> None:
+    """Project the samples ``candidates`` onto face ``k`` (``seeds``: the build's (U, V) of every
+    sample); keep each foot nearer than the sample's so far."""
+    face, points, n = feet.faces[k], samples.points, samples.points.shape[0]
+    if face.evaluate is None:
+        # per-point OCP calls are slow: skip points already within the bound on another face
+        # (their verdict cannot change; the nearest face stays the one they lie on)
+        candidates = candidates[~(feet.distance[candidates] <= bound)]
+        if k not in feet.unsupported:
+            feet.unsupported.append(int(k))
+        if candidates.size == 0:
+            return
+        d, u, v, clip = _project_per_point(face, points[candidates])
+        jet, has_jet = None, np.zeros(candidates.size, dtype=bool)
+    else:
+        seed = None
+        if seeds is not None:
+            seed = seeds if candidates.size == n else (seeds[0][candidates], seeds[1][candidates])
+        u, v, d, clip, _, jet, has_jet = kernel_project.project(face, points[candidates], seed, samples.size, jet=True)
+    nearer = d < feet.distance[candidates]
+    index = candidates[nearer]
+    feet.distance[index], feet.face[index] = d[nearer], k
+    feet.u[index], feet.v[index], feet.clipped[index] = u[nearer], v[nearer], clip[nearer]
+    feet.has_jet[index] = has_jet[nearer]
+    if jet is not None and np.any(has_jet[nearer]):
+        if index.size == n:       # every point: the arrays as they are
+            feet.jet = jet
+        else:
+            if feet.jet.shape[1] != n:
+                feet.jet = np.empty((6, n, 3))
+            feet.jet[:, index] = jet[:, nearer]
 
 
 def evaluate_feet(feet: Feet, samples: Samples) -> Feet:

@@ -58,6 +58,10 @@ def _wrap_clip(fg: FaceGeom, U: np.ndarray, V: np.ndarray):
     return out[0], out[1], clipped
 
 
+#: how far beyond its longest cell diagonal a face may lie from its search grid (the cell's sag)
+_GRID_SAG = 1.25
+
+
 def _face_grid(fg: FaceGeom, n: int = 65):
     """A k-d tree of an n x n parameter grid of the face and the grid's (U, V), cached on ``fg``."""
     if fg._grid is None:
@@ -66,8 +70,26 @@ def _face_grid(fg: FaceGeom, n: int = 65):
         us, vs = np.linspace(umin, umax, n), np.linspace(vmin, vmax, n)
         UU, VV = np.meshgrid(us, vs, indexing="ij")
         pts = fg.derivatives(UU.ravel(), VV.ravel(), 0)[0]
-        fg._grid = (cKDTree(pts), UU.ravel(), VV.ravel())
-    return fg._grid
+        fg._grid = (cKDTree(pts), UU.ravel(), VV.ravel(), _cell_reach(pts.reshape(n, n, 3)))
+    return fg._grid[:3]
+
+
+def _cell_reach(grid: np.ndarray) -> float:
+    """How far a point of the face can be from the nearest node of its grid (n, n, 3): every
+    point of a cell is within the cell's longest diagonal of each of its corners, widened by
+    ``_GRID_SAG`` for the surface's bulge beyond the bilinear cell."""
+    d1 = v3.norm(grid[1:, 1:] - grid[:-1, :-1])
+    d2 = v3.norm(grid[1:, :-1] - grid[:-1, 1:])
+    return _GRID_SAG * float(max(np.max(d1), np.max(d2))) if d1.size else 0.0
+
+
+def grid_lower_bound(fg: FaceGeom, P: np.ndarray) -> np.ndarray:
+    """A lower bound (N,) of the distance of points ``P`` (N, 3) to the face: the distance to the
+    nearest node of its search grid less the grid's reach (:func:`_cell_reach`), at least 0."""
+    tree = _face_grid(fg)[0]
+    d, _ = tree.query(P)
+    reach = fg._grid[3] if fg._grid is not None else np.inf
+    return np.maximum(d - reach, 0.0)
 
 
 def _grid_seeds(fg: FaceGeom, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
