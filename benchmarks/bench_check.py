@@ -19,7 +19,8 @@ Also reported: point, normal, K and H at the 10,000 feet by the kernel per point
 (``GeomLProp_SLProps``) against :func:`parasurf.kernel.local.local_props` (the face's numpy
 evaluator, confirmed by the kernel on a spread and the farthest feet), which is what
 ``cross_check`` uses; and the whole ``cross_check`` at 256 x 256 samples on the sphere, the mug
-and the B-spline patch, in microseconds per sample (target <= 1.5, issue 11), with the share
+and the B-spline patch, and a capped B-spline vase (a solid: its lateral face and two discs), in
+microseconds per sample (target <= 1.5, issue 11), with the share
 that is per part rather than per sample (B-rep area, volume, validity) said in the note.
 
 Target: the bulk projection of 10,000 points onto an exact face in at most 50 ms, on the path
@@ -32,11 +33,14 @@ Measured (2 shared cores, load 0.8; see ``out/bench.json`` for the latest run): 
 form 0.9 ms against OCP 40 ms; bicubic B-spline seeded 16 ms against OCP 4.7 s extrapolated
 (300x), unseeded 58 ms; mug seeded 7.6 ms against OCP 5.9 s (770x), unseeded 37 ms; point,
 normal, K, H at the feet 3.2 / 14 / 7.2 ms against GeomLProp's 45-50 ms (14x / 3.5x / 6.3x).
-Whole cross_check 256 x 256 (load 0.5, 2026-12-24): sphere 1.07 us/sample (PASS), mug 2.04 and
-B-spline 2.68 us/sample (FAIL; 1.58 and 1.29 without the per-part figures: on the B-spline the
-B-rep and analytic area quadratures and GProp's plain figure beside them are 1.4 us of the 2.68).
-On a host running at half speed the same day: 1.89, 3.55 and 5.14. Agreement with OCP 1.6-2.9e-16
-of the size.
+Whole cross_check 256 x 256 (load 1.0, 2026-12-24, second session): sphere 0.64, mug 1.14,
+bicubic B-spline 1.25 and the capped vase (a solid of three faces) 1.12 us/sample, all PASS
+(before it: 1.07, 2.04, 2.68 and 6.1). What did it: the Boolean check's child forked from a
+helper, not from the caller (kernel/forked.py, 20 ms of copy-on-write a check); glibc's
+allocator thresholds settled (_malloc.py, 7,000-11,000 page faults a check); component-wise
+dot, cross and norm (_vec.py); no GProp plain area beside the accurate one; revolved faces
+evaluated V major on the seeds' grid; a capped solid's lateral face seeded by the build.
+Agreement with OCP 1.6-2.9e-16 of the size.
 """
 from __future__ import annotations
 
@@ -156,12 +160,20 @@ def _case(name, surface, rows, ocp_subset=None, repeats=5):
     return b
 
 
-def _whole(label: str, surface) -> dict:
+def _vase():
+    """A cubic B-spline profile (6 points, radius 22-55 mm over 240 mm) revolved about z: as a
+    solid it is capped by two discs, three faces (what a user's closed revolved part is)."""
+    points = np.array([[10 * r, 0.0, 10 * z] for r, z in
+                       ((4.0, 0.0), (5.5, 3.0), (3.0, 9.0), (2.2, 14.0), (3.6, 20.0), (4.2, 24.0))])
+    return ps.Revolution(ps.BSplineCurve(points, degree=3), axis_point=(0, 0, 0), axis_direction=(0, 0, 1))
+
+
+def _whole(label: str, surface, solid="auto") -> dict:
     """The whole cross_check at WHOLE x WHOLE samples: microseconds per sample (best of 3)."""
     from parasurf.check import cross_check
-    b = build(surface)
-    cross_check(surface, b, samples=(16, 16))        # imports and first calls out of the timing
-    sec, r = _best(lambda: cross_check(surface, b, samples=(WHOLE, WHOLE)), 3)
+    b = build(surface, solid=solid)
+    cross_check(surface, b, samples=(16, 16), solid=solid)        # imports and first calls out of the timing
+    sec, r = _best(lambda: cross_check(surface, b, samples=(WHOLE, WHOLE), solid=solid), 3)
     per = sec / r.n_points * 1e6
     fixed = r.timings.get("measures", 0.0) + r.timings.get("validity", 0.0)
     parts = ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in r.timings.items() if k != "total")
@@ -181,6 +193,7 @@ def run() -> list[dict]:
     _case("mug (B-spline profile revolved)", mug(), rows, ocp_subset=OCP_SUBSET_BSPLINE, repeats=3)
     for label, surface in (("sphere", sphere), ("mug", mug()), ("bicubic B-spline", _bspline_surface())):
         rows.append(_whole(label, surface))
+    rows.append(_whole("capped B-spline vase (solid, 3 faces)", _vase(), solid=True))
     return rows
 
 
