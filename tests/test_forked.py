@@ -127,3 +127,19 @@ def test_a_forked_caller_starts_a_helper_of_its_own():
     theirs, parent = (int(x) for x in os.read(read, 100).split())
     os.waitpid(pid, 0)
     assert theirs == parent != mine and forked.helper_pid() == mine
+
+
+_NO_PIDFD = r"""
+import os, signal
+del os.pidfd_open                      # a system without process file descriptors: the helper polls
+from parasurf.kernel import forked
+from tests.test_forked import job_answer, job_crash, job_sleep
+print(forked.start(job_answer, 4, 5).result(60.0)[1]["sum"], forked.start(job_crash).result(60.0)[1],
+      forked.start(job_sleep, 60.0).result(0.2)[0], flush=True)
+"""
+
+
+def test_without_process_file_descriptors_the_helper_polls_its_jobs():
+    done = subprocess.run([sys.executable, "-c", _NO_PIDFD], capture_output=True, text=True, timeout=120, check=True,
+                          cwd=os.path.dirname(os.path.dirname(__file__)))
+    assert done.stdout.split() == ["9", str(-signal.SIGSEGV), "timeout"]
