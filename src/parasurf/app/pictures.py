@@ -117,7 +117,12 @@ def _refined(grid: np.ndarray, factor: int, axis: int) -> np.ndarray:
     s = np.linspace(0.0, n - 1.0, (n - 1) * factor + 1)
     i = np.minimum(s.astype(int), n - 2)
     w = (s - i).reshape((-1, 1, 1) if axis == 0 else (1, -1, 1))
-    return np.take(grid, i, axis=axis) * (1.0 - w) + np.take(grid, i + 1, axis=axis) * w
+    out = np.take(grid, i, axis=axis)     # in place: two arrays of the refined size, not five
+    out *= 1.0 - w
+    far = np.take(grid, i + 1, axis=axis)
+    far *= w
+    out += far
+    return out
 
 
 def _dense(grid: np.ndarray, fu: int, fv: int) -> np.ndarray:
@@ -147,19 +152,25 @@ def _project(points: np.ndarray, top: int) -> tuple[np.ndarray, np.ndarray, np.n
 
 def _splat(px, py, depth, colours) -> np.ndarray:
     """(HEIGHT, WIDTH, 3) uint8 of points splatted 2 x 2 pixels each, the nearest to the eye in
-    front (a depth buffer: the largest depth per pixel by ``np.maximum.at``)."""
+    front (a depth buffer: the largest depth per pixel by ``np.maximum.at``). The four offsets
+    go one after the other over the same points (no copy of the points per offset), the later
+    one drawn over the earlier where two are equally near."""
     keep = np.isfinite(px) & np.isfinite(py) & np.isfinite(depth)
     ix, iy = np.floor(px[keep]).astype(np.int64), np.floor(py[keep]).astype(np.int64)
-    d, c = depth[keep], colours[keep]
-    ix, iy = np.concatenate([ix, ix + 1, ix, ix + 1]), np.concatenate([iy, iy, iy + 1, iy + 1])
-    d, c = np.tile(d, 4), np.tile(c, (4, 1))
-    inside = (ix >= 0) & (ix < WIDTH) & (iy >= 0) & (iy < HEIGHT)
-    pixel, d, c = (iy * WIDTH + ix)[inside], d[inside], c[inside]
+    d = depth[keep]
+    rgb = np.round(colours[keep] * 255).astype(np.uint8)
+    offsets = []
     nearest = np.full(HEIGHT * WIDTH, -np.inf)
-    np.maximum.at(nearest, pixel, d)
-    front = d >= nearest[pixel]
+    for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
+        x, y = ix + dx, iy + dy
+        inside = np.nonzero((x >= 0) & (x < WIDTH) & (y >= 0) & (y < HEIGHT))[0]
+        pixel = y[inside] * WIDTH + x[inside]
+        np.maximum.at(nearest, pixel, d[inside])
+        offsets.append((inside, pixel))
     image = np.full((HEIGHT * WIDTH, 3), 255, dtype=np.uint8)
-    image[pixel[front]] = np.round(c[front] * 255).astype(np.uint8)
+    for inside, pixel in offsets:
+        front = d[inside] >= nearest[pixel]
+        image[pixel[front]] = rgb[inside[front]]
     return image.reshape(HEIGHT, WIDTH, 3)
 
 
