@@ -9,31 +9,10 @@ import time
 
 import pytest
 
+from _procs import gone, parent_of  # shared with the memo tests
 from parasurf.kernel import forked, topo
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
-
-
-def _parent_of(pid: int) -> int:
-    with open(f"/proc/{pid}/stat") as f:
-        return int(f.read().rsplit(")", 1)[1].split()[1])
-
-
-def _runs(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
-
-
-def _gone(pid: int, settle: float = 10.0) -> bool:
-    deadline = time.monotonic() + settle
-    while _runs(pid):
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.01)
-    return True
 
 
 def job_answer(x, y):
@@ -67,7 +46,7 @@ def test_a_job_answers_from_a_child_of_the_helper_not_of_the_caller():
     kind, value = job.result(60.0)
     assert (kind, value["sum"]) == ("value", 5)
     helper = forked.helper_pid()
-    assert value["parent"] == helper != os.getpid() and _parent_of(helper) == os.getpid()
+    assert value["parent"] == helper != os.getpid() and parent_of(helper) == os.getpid()
     again = forked.start(job_answer, 1, 1).result(60.0)[1]
     assert again["parent"] == helper and again["pid"] != value["pid"]     # one helper, a child per job
 
@@ -91,15 +70,16 @@ def test_a_job_over_its_time_is_killed():
     job = forked.start(job_sleep, 60.0)
     started = time.monotonic()
     assert job.result(0.2) == ("timeout", None)
-    assert time.monotonic() - started < 30.0 and _gone(job.pid) and not job.running
+    assert time.monotonic() - started < 30.0 and gone(job.pid) and not job.running
     with pytest.raises(RuntimeError, match="already"):
         job.result(1.0)
 
 
 _EXITS = r"""
 import sys
+sys.path.insert(0, "tests")
 from parasurf.kernel import forked
-from tests.test_forked import job_sleep
+from test_forked import job_sleep
 job = forked.start(job_sleep, 60.0)
 print(forked.helper_pid(), job.pid, flush=True)
 """
@@ -109,7 +89,7 @@ def test_the_helper_and_its_jobs_end_with_the_caller():
     done = subprocess.run([sys.executable, "-c", _EXITS], capture_output=True, text=True, timeout=120, check=True,
                           cwd=os.path.dirname(os.path.dirname(__file__)))
     helper, job = (int(x) for x in done.stdout.split())
-    assert _gone(helper) and _gone(job)
+    assert gone(helper) and gone(job)
 
 
 def test_a_forked_caller_starts_a_helper_of_its_own():
@@ -130,10 +110,11 @@ def test_a_forked_caller_starts_a_helper_of_its_own():
 
 
 _NO_PIDFD = r"""
-import os, signal
+import os, signal, sys
 del os.pidfd_open                      # a system without process file descriptors: the helper polls
+sys.path.insert(0, "tests")
 from parasurf.kernel import forked
-from tests.test_forked import job_answer, job_crash, job_sleep
+from test_forked import job_answer, job_crash, job_sleep
 print(forked.start(job_answer, 4, 5).result(60.0)[1]["sum"], forked.start(job_crash).result(60.0)[1],
       forked.start(job_sleep, 60.0).result(0.2)[0], flush=True)
 """

@@ -8,11 +8,11 @@ check gives, and a check nobody collects must not outlive its block.
 from __future__ import annotations
 
 import math
-import time
 
 import pytest
 
 import parasurf as ps
+from _procs import gone, runs  # shared with the helper-process tests
 from parasurf.brep import build
 from parasurf.kernel import memo, props, topo
 from parasurf.kernel import validity as kernel_validity
@@ -67,25 +67,6 @@ def helix():
     return topo.to_topods(build(ps.Sweep.helical(sq, (0, 0, 0), (1, 0, 0), 0.5, 1.5)).shape)
 
 
-def _runs(pid: int) -> bool:
-    """Whether process ``pid`` exists and is not a zombie."""
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
-
-
-def _gone(pid: int, settle: float = 10.0) -> bool:
-    """Whether process ``pid`` has ended, waiting up to ``settle`` s for a killed one to go."""
-    deadline = time.monotonic() + settle
-    while _runs(pid):
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.01)
-    return True
-
-
 def _overlapping_boxes():
     """Two 2 mm cubes overlapping by a 1 mm cube, in one compound: self-interfering at once."""
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
@@ -113,8 +94,8 @@ def test_started_check_gives_the_fresh_verdict_and_is_collected_once(ellipsoid):
 def test_uncollected_check_is_stopped_at_the_block_end(helix):
     with memo.shared():
         pending = kernel_validity.start_self_intersection(helix)
-        assert pending.running and _runs(pending._job.pid)
-    assert not pending.running and _gone(pending._job.pid)
+        assert pending.running and runs(pending._job.pid)
+    assert not pending.running and gone(pending._job.pid)
     got = pending.result(120.0)
     assert got.ok is None and "stopped before" in got.error
 
@@ -123,4 +104,4 @@ def test_time_limit_counts_from_the_start(helix):
     pending = kernel_validity.start_self_intersection(helix)   # no block: the caller collects
     got = pending.result(0.0)
     assert got.timed_out and got.ok is None
-    assert not pending.running and _gone(pending._job.pid)       # the child was stopped
+    assert not pending.running and gone(pending._job.pid)       # the child was stopped
