@@ -25,6 +25,7 @@ from multiprocessing import connection, get_context
 from pathlib import Path
 from typing import Any
 
+from .._waits import sliced
 from .record import PartRecord
 
 __all__ = ["Task", "Options", "Outcome", "default_jobs", "tasks_of", "longest_first", "process_task",
@@ -267,7 +268,9 @@ class _Worker:
 
 def _wait(busy: list[_Worker]) -> list[_Worker]:
     """The busy workers that have something to say: a result on the pipe, or their death."""
-    ready = set(connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+    handles = [w.conn for w in busy] + [w.process.sentinel for w in busy]
+    # in slices: a SIGTERM that one of numpy's threads took is handled within one (parasurf/_waits.py)
+    ready = set(sliced(lambda t: connection.wait(handles, timeout=t), None))
     return [w for w in busy if w.conn in ready or w.process.sentinel in ready]
 
 

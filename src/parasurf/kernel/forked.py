@@ -31,6 +31,8 @@ from typing import Any
 from OCP.BinTools import BinTools
 from OCP.TopoDS import TopoDS_Shape
 
+from .._waits import sliced
+
 __all__ = ["Job", "start", "shape_bytes", "shape_from_bytes", "helper_pid"]
 
 #: seconds between the helper's looks at its jobs where the system has no process file descriptors
@@ -102,7 +104,7 @@ class Job:
         deadline = time.monotonic() + max(0.0, timeout)
         while self._answer is None:
             try:
-                ready = self._conn.poll(max(0.0, deadline - time.monotonic()))
+                ready = sliced(self._conn.poll, max(0.0, deadline - time.monotonic()))   # parasurf/_waits.py
             except OSError:
                 ready = True           # read it: the EOF says the helper is gone
             if not ready:

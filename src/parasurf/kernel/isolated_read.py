@@ -42,6 +42,7 @@ import numpy as np
 from OCP.BinTools import BinTools
 from OCP.TopoDS import TopoDS_Shape
 
+from .._waits import sliced
 from ..errors import KernelError
 
 if TYPE_CHECKING:
@@ -329,7 +330,9 @@ def _run_child(context, path: str, folder: Path, timeout: float, memory_mb: int)
         work = _take_meanwhile()
         if work is not None:
             work()
-        process.join(max(0.0, timeout - (time.monotonic() - started)))
+        # in slices: a SIGTERM that one of numpy's threads took is handled within one (parasurf/_waits.py)
+        sliced(lambda t: (process.join(t), process.exitcode is not None)[1],
+               max(0.0, timeout - (time.monotonic() - started)))
     except BaseException:  # the parent interrupted (SIGTERM, Ctrl-C) or the work raised: the reader goes with it
         if process.pid is not None:
             process.kill()
