@@ -41,6 +41,8 @@ _SLOW_TESTS = {
     "test_cli.py::test_gallery_runs_every_script_of_a_folder",
     "test_coons.py::test_linear_coons_derivatives_match_fd_and_grid",
     "test_export.py::test_item_forms_and_overrides",
+    "test_forked.py::test_the_helper_and_its_jobs_end_with_the_caller",
+    "test_forked.py::test_without_process_file_descriptors_the_helper_polls_its_jobs",
     "test_interop_against.py::test_a_build123d_sweep_from_step_is_measured_as_brepextrema_measures_it",
     "test_interop_against.py::test_check_against_an_edited_part",
     "test_interop_against.py::test_console_script_check_against_json",
@@ -52,6 +54,8 @@ _SLOW_TESTS = {
     "test_pipeline.py::test_run_writes_report_and_counts",
     "test_reliability_scripts.py::test_endless_loop_is_stopped_at_the_time_limit",
     "test_reliability_scripts.py::test_endless_parts_function_is_stopped_too",
+    "test_waits.py::test_a_signal_taken_by_another_thread_ends_the_wait_within_a_slice",
+    "test_waits.py::test_the_plain_wait_does_not_see_it_in_time",
 }
 
 
