@@ -124,3 +124,38 @@ def test_without_process_file_descriptors_the_helper_polls_its_jobs():
     done = subprocess.run([sys.executable, "-c", _NO_PIDFD], capture_output=True, text=True, timeout=120, check=True,
                           cwd=os.path.dirname(os.path.dirname(__file__)))
     assert done.stdout.split() == ["9", str(-signal.SIGSEGV), "timeout"]
+
+
+_LOCKED = r"""
+import fcntl, os, sys
+sys.path.insert(0, "tests")
+from parasurf.kernel import forked
+from test_forked import job_answer
+path = sys.argv[1]
+held = os.open(path, os.O_RDWR | os.O_CREAT)
+fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)       # a run's folder lock, taken before the first job
+forked.start(job_answer, 1, 2).result(60.0)             # the helper is forked now, with the lock open
+os.close(held)                                           # the run ends: its lock must go with it
+again = os.open(path, os.O_RDWR)
+try:
+    fcntl.flock(again, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    taken = "taken"
+except BlockingIOError:
+    taken = "still held"
+helper = forked.helper_pid()
+fds = sorted(int(fd) for fd in os.listdir(f"/proc/{helper}/fd"))
+print(taken, " ".join(f"{fd}=" + os.readlink(f"/proc/{helper}/fd/{fd}").split(":")[0] for fd in fds), flush=True)
+"""
+
+
+def test_the_helper_keeps_none_of_its_callers_files(tmp_path):
+    # a lock the caller holds when the helper is forked is released when the caller closes it;
+    # the helper has stdin on /dev/null, stdout and stderr, and else only its pipe to the caller
+    # and its jobs' connections and process descriptors (sockets, anonymous inodes)
+    done = subprocess.run([sys.executable, "-c", _LOCKED, str(tmp_path / "lock")], capture_output=True, text=True,
+                          timeout=120, check=True, cwd=os.path.dirname(os.path.dirname(__file__)))
+    words = done.stdout.split()
+    assert words[0] == "taken"
+    fds = dict(w.split("=", 1) for w in words[1:])
+    assert fds["0"] == "/dev/null" and {"1", "2"} <= set(fds)
+    assert {kind for fd, kind in fds.items() if int(fd) > 2} <= {"socket", "anon_inode"}

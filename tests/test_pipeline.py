@@ -586,3 +586,31 @@ def test_a_step_file_that_fails_its_check_leaves_no_stl(tmp_path, monkeypatch):
     rec = pipeline.process_part(_cylinder_part(), tmp_path, formats=("step", "stl"), pictures=False)
     assert rec.status == "failed" and "export step" in rec.reason
     assert rec.files == {} and not list(tmp_path.glob("can.*"))
+
+
+_TWO_RUNS = r"""
+import sys
+from pathlib import Path
+from parasurf.app import pipeline
+script, out = Path(sys.argv[1]), Path(sys.argv[2])
+for _ in range(2):
+    report = pipeline.run([script], out, formats=("stl",), samples=(8, 8), jobs=1, pictures=False)
+    print(report["summary"]["ok"], flush=True)
+"""
+
+
+def test_two_runs_in_one_process_write_the_same_folder(tmp_path):
+    # The folder lock of the first run is gone when it ends, although the Boolean check's helper
+    # process was forked while the run held it (a helper that kept the descriptor kept the lock).
+    # In a fresh process: there the helper is forked during the first run.
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "examples" / "fig6_01_cylinder.py"
+    env = {**os.environ, "PARASURF_LOCK_WAIT": "0"}      # a held lock is an error at once
+    done = subprocess.run([sys.executable, "-c", _TWO_RUNS, str(script), str(tmp_path / "out")], capture_output=True,
+                          text=True, timeout=300, env=env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["True", "True"]

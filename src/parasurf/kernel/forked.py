@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import faulthandler
+import gc
 import io
 import os
 import signal
@@ -37,6 +38,8 @@ __all__ = ["Job", "start", "shape_bytes", "shape_from_bytes", "helper_pid"]
 
 #: seconds between the helper's looks at its jobs where the system has no process file descriptors
 _POLL_SECONDS = 0.05
+#: above every descriptor the helper may have inherited (os.closerange closes the range at once)
+_MAX_FD = 1 << 20
 
 
 def shape_bytes(shape) -> bytes:
@@ -143,6 +146,7 @@ class _Helper:
         if pid == 0:                                      # the helper
             try:
                 mine.close()
+                _detach(theirs.fileno())
                 _serve(theirs)
             finally:
                 os._exit(0)
@@ -216,6 +220,26 @@ def helper_pid() -> int | None:
 # ---------------------------------------------------------------------------
 # the helper's side
 # ---------------------------------------------------------------------------
+def _detach(keep: int) -> None:
+    """The helper keeps none of its caller's files but the pipe ``keep`` and stderr.
+
+    A file the caller holds open would otherwise stay open here for the caller's whole life:
+    an output folder's lock (``flock``, released when its last descriptor closes) would outlive
+    the run that took it, and a pipe on stdout would not end when the caller closes it. The
+    objects of the caller are frozen for the garbage collector first: none of them may close a
+    descriptor number that a job's connection has since been given. Stdout goes to stderr (the
+    kernel's chatter in a job must not land in the caller's report), stdin reads nothing.
+    """
+    gc.freeze()
+    with contextlib.suppress(OSError):        # a caller without stderr or /dev/null: left as they are
+        os.dup2(2, 1)
+        devnull = os.open(os.devnull, os.O_RDONLY)
+        os.dup2(devnull, 0)
+        os.close(devnull)
+    os.closerange(3, keep)
+    os.closerange(keep + 1, _MAX_FD)
+
+
 def _exit_code(status: int) -> int:
     return -os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status)
 
