@@ -56,7 +56,7 @@ _SLOW_TESTS = {
     "test_pipeline.py::test_two_runs_in_one_process_write_the_same_folder",
     "test_reliability_scripts.py::test_endless_loop_is_stopped_at_the_time_limit",
     "test_reliability_scripts.py::test_endless_parts_function_is_stopped_too",
-    "test_waits.py::test_a_signal_taken_by_another_thread_ends_the_wait_within_a_slice",
+    "test_waits.py::test_a_signal_taken_by_another_thread_ends_the_wait_inside_it",
     "test_waits.py::test_the_plain_wait_does_not_see_it_in_time",
 }
 

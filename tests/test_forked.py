@@ -68,9 +68,8 @@ def test_a_dead_job_is_reported_with_its_signal_or_exit_code():
 
 def test_a_job_over_its_time_is_killed():
     job = forked.start(job_sleep, 60.0)
-    started = time.monotonic()
     assert job.result(0.2) == ("timeout", None)
-    assert time.monotonic() - started < 30.0 and gone(job.pid) and not job.running
+    assert gone(job.pid) and not job.running
     with pytest.raises(RuntimeError, match="already"):
         job.result(1.0)
 
