@@ -121,8 +121,8 @@ def _seed_face(samples: Samples, faces: list, face_param: Callable, bound: float
     geometry at ``face_param(u, v)`` is within the distance ``bound`` of the analytic point Q(u, v)
     on probes over the grid (a capped solid's lateral face beside its planar caps), else None."""
     candidates = [k for k, f in enumerate(faces) if f.foot is None and f.evaluate is not None]
-    if len(faces) == 1 or not candidates:
-        return candidates[0] if len(faces) == 1 and candidates else None
+    if not candidates or len(faces) == 1:
+        return candidates[0] if candidates else None
     n = samples.points.shape[0]
     probes = np.unique(np.linspace(0, n - 1, _SEED_PROBES).round().astype(int))
     u, v = samples.parameters()

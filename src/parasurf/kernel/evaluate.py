@@ -436,14 +436,9 @@ def _frame(pos):
             convert.xyz(pos.Direction()))
 
 
-def _dot3(d: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """d . x for points (N, 3) and one vector (3,), by components (no BLAS call)."""
-    return d[:, 0] * x[0] + d[:, 1] * x[1] + d[:, 2] * x[2]
-
-
 def _local_coords(P, o, x, y, z):
     d = P - o
-    return _dot3(d, x), _dot3(d, y), _dot3(d, z)
+    return v3.dot(d, x), v3.dot(d, y), v3.dot(d, z)
 
 
 def _comb(n, o: np.ndarray | None, *terms) -> np.ndarray:
@@ -655,7 +650,7 @@ def _turned(a, b1, b2, c, s, k: int, F: np.ndarray) -> np.ndarray:
 
 def _components(F: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Components (3, N) of the vectors v (N, 3) in the frame F, without BLAS."""
-    return np.stack([_dot3(v, F[0]), _dot3(v, F[1]), _dot3(v, F[2])])
+    return np.stack([v3.dot(v, F[0]), v3.dot(v, F[1]), v3.dot(v, F[2])])
 
 
 def _rotated(F: np.ndarray, comps: np.ndarray, c: np.ndarray, s: np.ndarray, k: int = 0) -> np.ndarray:
@@ -801,7 +796,7 @@ def _turned_box(A: np.ndarray, F: np.ndarray, points: np.ndarray, lo: float, hi:
     turned sector; otherwise of the whole turn.
     """
     w = points - A
-    axial = _dot3(w, F[0])
+    axial = v3.dot(w, F[0])
     radial = w - axial[:, None] * F[0]
     lengths = v3.norm(radial)
     radius = float(np.max(lengths))

@@ -330,9 +330,12 @@ def _run_child(context, path: str, folder: Path, timeout: float, memory_mb: int)
         work = _take_meanwhile()
         if work is not None:
             work()
+        def ended(t: float | None) -> bool:
+            process.join(t)
+            return process.exitcode is not None
+
         # in slices: a SIGTERM that one of numpy's threads took is handled within one (parasurf/_waits.py)
-        sliced(lambda t: (process.join(t), process.exitcode is not None)[1],
-               max(0.0, timeout - (time.monotonic() - started)))
+        sliced(ended, max(0.0, timeout - (time.monotonic() - started)))
     except BaseException:  # the parent interrupted (SIGTERM, Ctrl-C) or the work raised: the reader goes with it
         if process.pid is not None:
             process.kill()

@@ -63,7 +63,8 @@ _GRID_SAG = 1.25
 
 
 def _face_grid(fg: FaceGeom, n: int = 65):
-    """A k-d tree of an n x n parameter grid of the face and the grid's (U, V), cached on ``fg``."""
+    """(k-d tree, U, V, reach) of an n x n parameter grid of the face, cached on ``fg``: the tree of
+    its points, their parameters, and how far the face may be from its nearest node (:func:`_cell_reach`)."""
     if fg._grid is None:
         from scipy.spatial import cKDTree
         umin, umax, vmin, vmax = fg.bounds
@@ -71,7 +72,7 @@ def _face_grid(fg: FaceGeom, n: int = 65):
         UU, VV = np.meshgrid(us, vs, indexing="ij")
         pts = fg.derivatives(UU.ravel(), VV.ravel(), 0)[0]
         fg._grid = (cKDTree(pts), UU.ravel(), VV.ravel(), _cell_reach(pts.reshape(n, n, 3)))
-    return fg._grid[:3]
+    return fg._grid
 
 
 def _cell_reach(grid: np.ndarray) -> float:
@@ -86,15 +87,14 @@ def _cell_reach(grid: np.ndarray) -> float:
 def grid_lower_bound(fg: FaceGeom, P: np.ndarray) -> np.ndarray:
     """A lower bound (N,) of the distance of points ``P`` (N, 3) to the face: the distance to the
     nearest node of its search grid less the grid's reach (:func:`_cell_reach`), at least 0."""
-    tree = _face_grid(fg)[0]
+    tree, _, _, reach = _face_grid(fg)
     d, _ = tree.query(P)
-    reach = fg._grid[3] if fg._grid is not None else np.inf
     return np.maximum(d - reach, 0.0)
 
 
 def _grid_seeds(fg: FaceGeom, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(U, V) of the grid point nearest to each point (N, 3)."""
-    tree, gu, gv = _face_grid(fg)
+    tree, gu, gv, _ = _face_grid(fg)
     _, idx = tree.query(P)
     return gu[idx].copy(), gv[idx].copy()
 
